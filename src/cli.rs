@@ -1,0 +1,314 @@
+//! The command line: argument parsing (clap) and the commands, each returning a Result that
+//! `main` turns into an exit code.
+
+use crate::error::{Error, Result};
+use crate::integrate::driver::{self, RunOptions};
+use crate::integrate::{with_threads, Simulation};
+use crate::io::{atomic, table};
+use crate::model::Model;
+use crate::scene::LoadedScene;
+use clap::{Parser, Subcommand};
+use nalgebra::Vector3;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "perinet",
+    version,
+    about = "Peridynamics of nanofibre networks with van der Waals forces"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scene: history.csv, summary.json and VTK frames in the output folder.
+    Run {
+        /// Scene file (TOML); without one, the built-in paper run S2 (biaxial RVE with vdW).
+        scene: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Generate the network alone and write it as .vtp or as a node-table .csv.
+    Generate {
+        scene: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Per-node forces at the reference state or at a uniform strain, without time stepping.
+    Forces {
+        scene: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// Uniform strain EXX,EYY applied about the origin.
+        #[arg(long, value_parser = parse_strain)]
+        strain: Option<(f64, f64)>,
+    },
+    /// Validate a scene and print its derived quantities without running it.
+    Check { scene: PathBuf },
+    /// Time the force kernels on a scene (default: the built-in S2 network).
+    Bench {
+        scene: Option<PathBuf>,
+        /// Steps per repetition.
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+        /// Repetitions; the median is reported.
+        #[arg(long, default_value_t = 5)]
+        repeat: usize,
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+    },
+}
+
+fn parse_strain(s: &str) -> std::result::Result<(f64, f64), String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    let bad = || format!("`{s}`: expected EXX,EYY, two finite numbers, e.g. 0.01,0");
+    if parts.len() != 2 {
+        return Err(bad());
+    }
+    let a: f64 = parts[0].trim().parse().map_err(|_| bad())?;
+    let b: f64 = parts[1].trim().parse().map_err(|_| bad())?;
+    if !(a.is_finite() && b.is_finite()) {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+fn load(scene: Option<&Path>) -> Result<LoadedScene> {
+    match scene {
+        Some(p) => LoadedScene::from_file(p),
+        None => Ok(LoadedScene::default_scene()),
+    }
+}
+
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Run {
+            scene,
+            out,
+            threads,
+            quiet,
+        } => {
+            let ls = load(scene.as_deref())?;
+            let s = driver::run(
+                &ls,
+                &RunOptions {
+                    out: out.clone(),
+                    threads,
+                    quiet,
+                },
+            )?;
+            println!(
+                "{} steps of {:.4e} ns in {:.2} s ({:.0} steps/s, {:.1} ns per node-step, {} threads)",
+                s.steps, s.dt_ns, s.wall_s, s.steps_per_s, s.ns_per_node_step, s.threads
+            );
+            println!(
+                "peak F_x {:.2} pN at {:.2} ns, peak F_y {:.2} pN at {:.2} ns, work {:.4e} zJ, broken bonds {}",
+                s.peak_force_x_pN, s.peak_force_x_time_ns, s.peak_force_y_pN, s.peak_force_y_time_ns, s.work_end_zJ, s.broken_bonds
+            );
+            println!(
+                "wrote {}/history.csv, summary.json, run.pvd ({} VTK frames)",
+                out.display(),
+                s.vtk_frames
+            );
+            Ok(())
+        }
+        Command::Generate { scene, out } => generate(&scene, &out),
+        Command::Forces { scene, out, strain } => forces(&scene, &out, strain),
+        Command::Check { scene } => check(&scene),
+        Command::Bench {
+            scene,
+            steps,
+            repeat,
+            threads,
+        } => {
+            let ls = load(scene.as_deref())?;
+            with_threads(threads, || bench(&ls, steps, repeat))?
+        }
+    }
+}
+
+fn generate(scene: &Path, out: &Path) -> Result<()> {
+    let ls = LoadedScene::from_file(scene)?;
+    let net = crate::model::build_network(&ls)?;
+    let crossovers = crate::model::find_crossovers(&ls, &net);
+    let topo = crate::model::build_topology(&ls, &net);
+    let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("");
+    match ext {
+        "csv" => atomic::write(out, table::to_csv(&net).as_bytes())?,
+        "vtp" => {
+            let model = Model::from_network(&ls, net.clone())?;
+            let sim = Simulation::new(model);
+            driver::write_frame(&sim, out)?;
+        }
+        _ => {
+            return Err(Error::Invalid {
+                path: out.to_path_buf(),
+                field: "--out".into(),
+                value: format!("{:?}", out.display().to_string()),
+                allowed: "a file ending in .vtp or .csv".into(),
+            })
+        }
+    }
+    println!(
+        "fibres: {} (grown {}, kept after the cut {})",
+        net.fibres(),
+        net.stats.grown,
+        net.stats.kept
+    );
+    println!("nodes: {}", net.nodes());
+    println!(
+        "bonds: {} ({} along fibres, {} crosslink)",
+        topo.len(),
+        topo.len() - topo.crosslink_bonds(),
+        topo.crosslink_bonds()
+    );
+    println!("crossovers: {}", crossovers.len());
+    println!("bonded crossovers: {}", topo.bonded.len());
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+fn forces(scene: &Path, out: &Path, strain: Option<(f64, f64)>) -> Result<()> {
+    let ls = LoadedScene::from_file(scene)?;
+    let mut model = Model::build(&ls)?;
+    let (exx, eyy) = strain.unwrap_or((0.0, 0.0));
+    let x: Vec<Vector3<f64>> = model
+        .net
+        .x0
+        .iter()
+        .map(|p| Vector3::new(p.x * (1.0 + exx), p.y * (1.0 + eyy), p.z))
+        .collect();
+    let mut f = vec![Vector3::zeros(); x.len()];
+    model.forces(&x, &mut f);
+    let mut csv = String::from("node,fibre,fx_pN,fy_pN,fz_pN\n");
+    for (i, fi) in f.iter().enumerate() {
+        csv.push_str(&format!(
+            "{},{},{:?},{:?},{:?}\n",
+            i, model.net.fibre[i], fi.x, fi.y, fi.z
+        ));
+    }
+    atomic::write(out, csv.as_bytes())?;
+    let elastic = model.bonds.as_ref().map(|b| b.energy(&x));
+    let vdw = model
+        .vdw
+        .as_ref()
+        .map(|v| v.energy(&x, model.bonds.as_ref()));
+    let cut = |plane: usize| -> [f64; 3] {
+        let mut c = Vector3::zeros();
+        if let Some(b) = &model.bonds {
+            c += b.cut_force(plane);
+        }
+        if let Some(v) = &model.vdw {
+            c += v.cut_force(&x, model.bonds.as_ref(), plane);
+        }
+        [c.x, c.y, c.z]
+    };
+    let json = serde_json::json!({
+        "elastic_zJ": elastic,
+        "vdw_zJ": vdw,
+        "total_zJ": elastic.unwrap_or(0.0) + vdw.unwrap_or(0.0),
+        "cut_force_x0_pN": cut(0),
+        "cut_force_y0_pN": cut(1),
+        "broken_bonds": model.bonds.as_ref().map(|b| b.broken_counts().0),
+        "nodes": x.len(),
+    });
+    println!("{}", serde_json::to_string_pretty(&json).expect("json"));
+    Ok(())
+}
+
+fn check(scene: &Path) -> Result<()> {
+    let ls = LoadedScene::from_file(scene)?;
+    let model = Model::build(&ls)?;
+    let d = &model.derived;
+    println!("scene {} is valid", scene.display());
+    println!("{}", serde_json::to_string_pretty(d).expect("json"));
+    Ok(())
+}
+
+/// Median of a list of timings.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn bench(ls: &LoadedScene, steps: u64, repeat: usize) -> Result<()> {
+    let model = Model::build(ls)?;
+    let n = model.net.nodes();
+    let nb = model.bonds.as_ref().map_or(0, |b| b.len());
+    println!(
+        "scene {}: {} nodes, {} bonds, vdW {}, {} threads, {} steps x {} repetitions",
+        ls.path.display(),
+        n,
+        nb,
+        if model.vdw.is_some() { "on" } else { "off" },
+        rayon::current_num_threads(),
+        steps,
+        repeat
+    );
+    let mut sim = Simulation::new(model);
+    let (mut t_step, mut t_bond, mut t_vdw) = (Vec::new(), Vec::new(), Vec::new());
+    let mut forces = vec![Vector3::zeros(); n];
+    for _ in 0..repeat.max(1) {
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            sim.step().map_err(|e| {
+                Error::Other(format!("bench run went non-finite at step {}", e.step))
+            })?;
+        }
+        t_step.push(t0.elapsed().as_secs_f64() / steps as f64);
+        let x = sim.state.x.clone();
+        if let Some(b) = sim.model.bonds.as_mut() {
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                b.evaluate(&x);
+                b.gather(&mut forces);
+            }
+            t_bond.push(t0.elapsed().as_secs_f64() / steps as f64);
+        }
+        if let Some(v) = sim.model.vdw.as_ref() {
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                v.add_forces(&x, sim.model.bonds.as_ref(), &mut forces);
+            }
+            t_vdw.push(t0.elapsed().as_secs_f64() / steps as f64);
+        }
+    }
+    let per_node = |t: f64| t * 1e9 / n as f64;
+    let step = median(t_step);
+    println!(
+        "full step:        {:9.3} ms/step  {:7.2} ns per node-step",
+        step * 1e3,
+        per_node(step)
+    );
+    if !t_bond.is_empty() {
+        let b = median(t_bond);
+        println!(
+            "bonds (eval+gather): {:6.3} ms/step  {:7.2} ns per node-step  {:5.2} ns per bond",
+            b * 1e3,
+            per_node(b),
+            b * 1e9 / nb.max(1) as f64
+        );
+    }
+    if !t_vdw.is_empty() {
+        let v = median(t_vdw);
+        let pairs = sim.model.vdw.as_ref().map_or(0, |v| v.list_len());
+        println!("vdW forces:       {:9.3} ms/step  {:7.2} ns per node-step  ({} listed pairs, both directions)", v * 1e3, per_node(v), pairs);
+    }
+    Ok(())
+}

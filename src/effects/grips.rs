@@ -1,0 +1,114 @@
+//! Grips and the initial velocity profile (paper §4.2). Nodes within `grip_width` of a loaded
+//! face move with prescribed velocity ±v0 normal to that face (and, with `clamped`, with their
+//! initial tangential velocity too). Prescribed components get zero inverse mass in the
+//! integrator, so they keep their velocity exactly. The initial velocity rises linearly from
+//! −v0 at the inner edge of one grip to +v0 at the inner edge of the other, matching the grips
+//! so that no shock starts at their edges.
+
+use crate::network::Network;
+use crate::scene::{GripConstraint, InitialVelocity, LoadMode, Loading};
+use nalgebra::Vector3;
+
+pub struct Grips {
+    /// Gripped nodes and, per node, which components are prescribed (1) or free (0).
+    pub nodes: Vec<u32>,
+    pub mask: Vec<Vector3<f64>>,
+    /// Grip speed v0 (nm/ns).
+    pub speed: f64,
+    /// Loaded directions (x, y).
+    pub loaded: [bool; 2],
+    /// Length between the grips' inner edges along x (nm): strain = 2 v0 t / this.
+    pub effective_length: f64,
+}
+
+/// Grips, initial velocities and the per-component free mask (1 free, 0 prescribed).
+pub struct LoadSetup {
+    pub grips: Option<Grips>,
+    pub velocity: Vec<Vector3<f64>>,
+    pub free: Vec<Vector3<f64>>,
+}
+
+pub fn setup(net: &Network, load: &Loading) -> LoadSetup {
+    let n = net.nodes();
+    let loaded = match load.mode {
+        LoadMode::Biaxial => [true, true],
+        LoadMode::Uniaxial => [true, false],
+        LoadMode::None => [false, false],
+    };
+    let [lo, hi] = net.bounds;
+    let w = load.grip_width;
+    let v0 = load.velocity;
+    let mut velocity = vec![Vector3::zeros(); n];
+    if load.initial_velocity == InitialVelocity::Linear {
+        for (p, v) in net.x0.iter().zip(velocity.iter_mut()) {
+            for k in 0..2 {
+                if loaded[k] {
+                    let c = 0.5 * (lo[k] + hi[k]);
+                    let inner = (0.5 * (hi[k] - lo[k]) - w).max(f64::MIN_POSITIVE);
+                    v[k] = v0 * ((p[k] - c) / inner).clamp(-1.0, 1.0);
+                }
+            }
+        }
+    }
+    let mut free = vec![Vector3::repeat(1.0); n];
+    if !loaded[0] {
+        return LoadSetup {
+            grips: None,
+            velocity,
+            free,
+        };
+    }
+    let mut nodes = Vec::new();
+    let mut mask = Vec::new();
+    for (i, p) in net.x0.iter().enumerate() {
+        let mut m = Vector3::zeros();
+        for k in 0..2 {
+            if !loaded[k] {
+                continue;
+            }
+            if p[k] <= lo[k] + w {
+                m[k] = 1.0;
+                velocity[i][k] = -v0;
+            } else if p[k] >= hi[k] - w {
+                m[k] = 1.0;
+                velocity[i][k] = v0;
+            }
+        }
+        if m != Vector3::zeros() {
+            if load.constraint == GripConstraint::Clamped {
+                m = Vector3::repeat(1.0);
+            }
+            nodes.push(i as u32);
+            mask.push(m);
+            free[i] = Vector3::repeat(1.0) - m;
+        }
+    }
+    LoadSetup {
+        grips: Some(Grips {
+            nodes,
+            mask,
+            speed: v0,
+            loaded,
+            effective_length: (hi.x - lo.x) - 2.0 * w,
+        }),
+        velocity,
+        free,
+    }
+}
+
+impl Grips {
+    /// Power the grips put in (zJ/ns): the force they apply, minus the internal force on the
+    /// prescribed components, times the prescribed velocity.
+    pub fn power(&self, v: &[Vector3<f64>], f: &[Vector3<f64>]) -> f64 {
+        self.nodes
+            .iter()
+            .zip(&self.mask)
+            .map(|(&i, m)| -(f[i as usize].component_mul(m)).dot(&v[i as usize]))
+            .sum()
+    }
+
+    /// Nominal strain 2 v0 t / L_eff.
+    pub fn strain(&self, t: f64) -> f64 {
+        2.0 * self.speed * t / self.effective_length
+    }
+}

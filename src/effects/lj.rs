@@ -1,0 +1,200 @@
+//! The LJ 12-6 law of paper Eq. 6 per unit volume squared, `w(r) = α(a/r)¹² − β(a/r)⁶`,
+//! scaled by `strength`, with an optional capped core and energy shift.
+//!
+//! Capped core: below `r_core` the force is held at its value at `r_core` (the energy continues
+//! linearly), so interpenetrating nodes repel with a bounded force instead of the raw 12-power
+//! term. Pair energy is `w(r) V_p V_q`.
+
+/// Exact values of the law:
+/// ```
+/// use perinet::effects::lj::LjLaw;
+/// let lj = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 0.0, false);
+/// let r0 = 2f64.powf(1.0 / 6.0) * 1.1;
+/// assert!(lj.de_dr(r0).abs() < 1e-12);
+/// // most attractive at (26/7)^(1/6) a: the force derivative vanishes there
+/// let rm = (26.0f64 / 7.0).powf(1.0 / 6.0) * 1.1;
+/// let h = 1e-5;
+/// assert!((lj.de_dr(rm + h) - lj.de_dr(rm - h)).abs() < 1e-9);
+/// assert!((lj.energy(r0) + 0.25).abs() < 1e-12); // −β²/(4α)
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct LjLaw {
+    /// α a¹² · strength
+    c12: f64,
+    /// β a⁶ · strength
+    c6: f64,
+    pub cutoff: f64,
+    pub r_core: f64,
+    /// Energy subtracted so that w(cutoff) = 0 when shifting.
+    shift: f64,
+    core_de: f64,
+    core_e: f64,
+}
+
+impl LjLaw {
+    pub fn new(
+        alpha: f64,
+        beta: f64,
+        a: f64,
+        strength: f64,
+        cutoff: f64,
+        r_core: f64,
+        shift: bool,
+    ) -> Self {
+        let mut law = LjLaw {
+            c12: alpha * a.powi(12) * strength,
+            c6: beta * a.powi(6) * strength,
+            cutoff,
+            r_core,
+            shift: 0.0,
+            core_de: 0.0,
+            core_e: 0.0,
+        };
+        if shift {
+            law.shift = law.raw_energy(cutoff);
+        }
+        if r_core > 0.0 {
+            law.core_de = law.raw_de_dr(r_core);
+            law.core_e = law.raw_energy(r_core) - law.shift;
+        }
+        law
+    }
+
+    fn raw_energy(&self, r: f64) -> f64 {
+        let ir6 = 1.0 / (r * r * r).powi(2);
+        (self.c12 * ir6 - self.c6) * ir6
+    }
+
+    fn raw_de_dr(&self, r: f64) -> f64 {
+        let ir = 1.0 / r;
+        let ir6 = ir.powi(6);
+        (-12.0 * self.c12 * ir6 + 6.0 * self.c6) * ir6 * ir
+    }
+
+    /// dw/dr per unit volume squared (zJ/nm⁷ per nm⁶…: pN per V²); zero beyond the cut-off.
+    #[inline(always)]
+    pub fn de_dr(&self, r: f64) -> f64 {
+        if r > self.cutoff {
+            0.0
+        } else if r < self.r_core {
+            self.core_de
+        } else {
+            self.raw_de_dr(r)
+        }
+    }
+
+    /// dw/dr from r² (saves a division in the kernel when the core is inactive).
+    #[inline(always)]
+    pub fn de_dr_over_r(&self, r2: f64) -> f64 {
+        if r2 > self.cutoff * self.cutoff {
+            return 0.0;
+        }
+        if r2 < self.r_core * self.r_core {
+            return self.core_de / r2.sqrt();
+        }
+        let ir2 = 1.0 / r2;
+        let ir6 = ir2 * ir2 * ir2;
+        (-12.0 * self.c12 * ir6 + 6.0 * self.c6) * ir6 * ir2
+    }
+
+    /// w(r) per unit volume squared (zJ per nm⁶ of V²); zero beyond the cut-off.
+    pub fn energy(&self, r: f64) -> f64 {
+        if r > self.cutoff {
+            0.0
+        } else if r < self.r_core {
+            self.core_e + self.core_de * (r - self.r_core)
+        } else {
+            self.raw_energy(r) - self.shift
+        }
+    }
+
+    /// d²w/dr², the pair stiffness per V² (zero in the capped core).
+    pub fn curvature(&self, r: f64) -> f64 {
+        if r > self.cutoff || r < self.r_core {
+            0.0
+        } else {
+            let ir = 1.0 / r;
+            let ir6 = ir.powi(6);
+            (156.0 * self.c12 * ir6 - 42.0 * self.c6) * ir6 * ir * ir
+        }
+    }
+
+    /// Largest pair stiffness per V² on [r_core, cutoff] (at r_core, or at the LJ minimum of
+    /// curvature when the core is off, the raw law has no bound and we report it at 0.8 a).
+    pub fn max_curvature(&self) -> f64 {
+        let r = if self.r_core > 0.0 {
+            self.r_core
+        } else {
+            0.8 * (self.c12 / self.c6).powf(1.0 / 6.0)
+        };
+        self.curvature(r).max(0.0)
+    }
+
+    /// Zero-force distance 2^{1/6} (α/β)^{1/6} a.
+    pub fn zero_force_distance(&self) -> f64 {
+        (2.0 * self.c12 / self.c6).powf(1.0 / 6.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fd_check(law: &LjLaw, r: f64) {
+        let h = 1e-6 * r;
+        let fd = (law.energy(r + h) - law.energy(r - h)) / (2.0 * h);
+        let an = law.de_dr(r);
+        assert!(
+            (fd - an).abs() <= 1e-6 * an.abs().max(1e-3),
+            "r={r}: fd {fd} vs {an}"
+        );
+        let r2 = r * r;
+        assert!((law.de_dr_over_r(r2) * r - an).abs() <= 1e-12 * (an.abs() + 1.0));
+    }
+
+    #[test]
+    fn force_is_minus_energy_gradient() {
+        for core in [0.0, 1.0] {
+            let law = LjLaw::new(1.0, 1.0, 1.1, 3.0, 3.0, core, true);
+            for r in [0.5, 0.9, 1.05, 1.2, 1.2347, 1.3689, 1.6, 2.2, 2.9] {
+                fd_check(&law, r);
+            }
+        }
+    }
+
+    #[test]
+    fn zero_and_most_attractive_distances() {
+        let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 0.0, false);
+        let r0 = 2f64.powf(1.0 / 6.0) * 1.1;
+        assert!((r0 - 1.2347).abs() < 1e-4);
+        assert!(law.de_dr(r0).abs() < 1e-13);
+        assert!(law.de_dr(r0 * 0.99) < 0.0 && law.de_dr(r0 * 1.01) > 0.0);
+        let rm = (26.0f64 / 7.0).powf(1.0 / 6.0) * 1.1;
+        assert!((rm - 1.3689).abs() < 1e-4);
+        // attraction is largest at rm: de_dr peaks there
+        for r in [rm * 0.98, rm * 1.02] {
+            assert!(law.de_dr(r) < law.de_dr(rm));
+        }
+        assert!(law.curvature(rm).abs() < 1e-12);
+        assert!((law.zero_force_distance() - r0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn capped_core_is_bounded_and_continuous() {
+        let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
+        let f_core = law.de_dr(1.0);
+        assert_eq!(law.de_dr(0.07), f_core);
+        assert!(f_core < 0.0);
+        let e_in = law.energy(1.0 - 1e-12);
+        let e_out = law.energy(1.0 + 1e-12);
+        assert!((e_in - e_out).abs() < 1e-9);
+        assert!(law.energy(0.0).is_finite());
+    }
+
+    #[test]
+    fn shift_makes_energy_zero_at_cutoff() {
+        let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 2.5, 0.0, true);
+        assert!(law.energy(2.5).abs() < 1e-15);
+        assert_eq!(law.energy(2.5 + 1e-9), 0.0);
+    }
+}

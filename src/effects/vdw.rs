@@ -1,0 +1,273 @@
+//! van der Waals attraction between nodes of different fibres (paper §3.2): pair energy
+//! `w(r) V_p V_q` with the LJ law of [`super::lj`], never along one fibre, never damaged.
+//!
+//! Pairs come from a Verlet list: all pairs of different fibres within cutoff + skin, found
+//! with the kd-tree and rebuilt once any node has moved more than skin/2 since the last build,
+//! so no pair inside the cut-off is ever missed. The list is a full list (each pair under both
+//! nodes) so every node sums its own force in a fixed order: no atomics, the same bits for
+//! any thread count. Pairs joined by a crosslink bond are handled by the scene's rule
+//! (`bonded_pairs`); with `exclude_while_bonded` and breakage on they stay in the list tagged
+//! with their bond and act once it breaks.
+
+use super::bonds::Bonds;
+use super::lj::LjLaw;
+use super::MIN_LEN;
+use crate::neighbours::PointIndex;
+use crate::network::topology::BondKind;
+use crate::scene::BondedPairs;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+/// No bond tags this pair.
+const UNTAGGED: u32 = u32::MAX;
+
+pub struct Vdw {
+    pub law: LjLaw,
+    pub skin: f64,
+    pub rule: BondedPairs,
+    volume: Vec<f64>,
+    fibre: Vec<u32>,
+    /// Reference x and y of each node, to know its side of the cut planes.
+    side: Vec<[bool; 2]>,
+    off: Vec<u32>,
+    nbr: Vec<u32>,
+    tag: Vec<u32>,
+    x_build: Vec<Vector3<f64>>,
+    /// Tagged pairs are present (the kernel must look at bond state).
+    any_tag: bool,
+    /// Pairs (i on the negative side, j on the positive side, tag) across x = 0 and y = 0.
+    cross: [Vec<(u32, u32, u32)>; 2],
+    pub rebuilds: u64,
+}
+
+impl Vdw {
+    pub fn new(
+        law: LjLaw,
+        skin: f64,
+        rule: BondedPairs,
+        volume: Vec<f64>,
+        fibre: Vec<u32>,
+        x0: &[Vector3<f64>],
+    ) -> Self {
+        Vdw {
+            law,
+            skin,
+            rule,
+            volume,
+            fibre,
+            side: x0.iter().map(|p| [p.x < 0.0, p.y < 0.0]).collect(),
+            off: Vec::new(),
+            nbr: Vec::new(),
+            tag: Vec::new(),
+            x_build: Vec::new(),
+            any_tag: false,
+            cross: [Vec::new(), Vec::new()],
+            rebuilds: 0,
+        }
+    }
+
+    /// Number of (ordered) pairs in the list.
+    pub fn list_len(&self) -> usize {
+        self.nbr.len()
+    }
+
+    /// The neighbour list as unordered pairs i < j (for tests and export).
+    pub fn pairs(&self) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for i in 0..self.off.len().saturating_sub(1) {
+            for e in self.off[i] as usize..self.off[i + 1] as usize {
+                if self.nbr[e] as usize > i {
+                    out.push((i as u32, self.nbr[e]));
+                }
+            }
+        }
+        out
+    }
+
+    /// Rebuilds the list at positions `x` if any node moved more than skin/2 (or never built).
+    /// Returns whether it rebuilt.
+    pub fn update(&mut self, x: &[Vector3<f64>], bonds: Option<&Bonds>) -> bool {
+        if !self.x_build.is_empty() {
+            let half = 0.5 * self.skin;
+            let limit = half * half;
+            let moved = x
+                .par_iter()
+                .with_min_len(MIN_LEN)
+                .zip(self.x_build.par_iter())
+                .any(|(a, b)| (a - b).norm_squared() > limit);
+            if !moved {
+                return false;
+            }
+        }
+        self.rebuild(x, bonds);
+        true
+    }
+
+    fn rebuild(&mut self, x: &[Vector3<f64>], bonds: Option<&Bonds>) {
+        let reach = self.law.cutoff + self.skin;
+        let index = PointIndex::new(x);
+        let breakage_on = bonds.is_some_and(|b| b.breakage.is_some());
+        let (fibre, rule) = (&self.fibre, self.rule);
+        let lists: Vec<Vec<(u32, u32)>> = (0..x.len())
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                let mut found = Vec::new();
+                index.within(x, &x[i], reach, &mut found);
+                found
+                    .into_iter()
+                    .filter(|&j| fibre[j as usize] != fibre[i])
+                    .filter_map(|j| {
+                        let bond = bonds
+                            .and_then(|b| b.between(i, j as usize))
+                            .filter(|&b| bonds.is_some_and(|bs| bs.kind[b] == BondKind::Crosslink));
+                        match (bond, rule) {
+                            (None, _) | (Some(_), BondedPairs::Include) => Some((j, UNTAGGED)),
+                            (Some(_), BondedPairs::ExcludeAlways) => None,
+                            (Some(b), BondedPairs::ExcludeWhileBonded) => {
+                                if !breakage_on {
+                                    None
+                                } else {
+                                    Some((j, b as u32))
+                                }
+                            }
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        self.off.clear();
+        self.nbr.clear();
+        self.tag.clear();
+        self.off.push(0);
+        for l in &lists {
+            for &(j, t) in l {
+                self.nbr.push(j);
+                self.tag.push(t);
+            }
+            self.off.push(self.nbr.len() as u32);
+        }
+        self.any_tag = self.tag.iter().any(|&t| t != UNTAGGED);
+        for (plane, cross) in self.cross.iter_mut().enumerate() {
+            cross.clear();
+            for i in 0..x.len() {
+                if !self.side[i][plane] {
+                    continue;
+                }
+                for e in self.off[i] as usize..self.off[i + 1] as usize {
+                    let j = self.nbr[e];
+                    if !self.side[j as usize][plane] {
+                        cross.push((i as u32, j, self.tag[e]));
+                    }
+                }
+            }
+        }
+        self.x_build.clear();
+        self.x_build.extend_from_slice(x);
+        self.rebuilds += 1;
+    }
+
+    #[inline(always)]
+    fn active(tag: u32, broken: Option<&[bool]>) -> bool {
+        tag == UNTAGGED || broken.is_some_and(|br| br[tag as usize])
+    }
+
+    /// Force on i from j (pN).
+    #[inline(always)]
+    fn pair_force(&self, x: &[Vector3<f64>], i: usize, j: usize) -> Vector3<f64> {
+        let d = x[j] - x[i];
+        let r2 = d.norm_squared();
+        if r2 == 0.0 {
+            // Coincident nodes: no direction to push along.
+            return Vector3::zeros();
+        }
+        d * (self.law.de_dr_over_r(r2) * self.volume[i] * self.volume[j])
+    }
+
+    /// Adds the vdW force on every node to `forces`.
+    pub fn add_forces(
+        &self,
+        x: &[Vector3<f64>],
+        bonds: Option<&Bonds>,
+        forces: &mut [Vector3<f64>],
+    ) {
+        let broken = bonds
+            .and_then(|b| b.breakage.as_ref())
+            .map(|br| br.broken.as_slice());
+        if self.any_tag {
+            self.add_forces_impl::<true>(x, broken, forces)
+        } else {
+            self.add_forces_impl::<false>(x, broken, forces)
+        }
+    }
+
+    fn add_forces_impl<const TAGGED: bool>(
+        &self,
+        x: &[Vector3<f64>],
+        broken: Option<&[bool]>,
+        forces: &mut [Vector3<f64>],
+    ) {
+        forces
+            .par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .enumerate()
+            .for_each(|(i, fi)| {
+                let mut acc = Vector3::zeros();
+                for e in self.off[i] as usize..self.off[i + 1] as usize {
+                    if TAGGED && !Self::active(self.tag[e], broken) {
+                        continue;
+                    }
+                    acc += self.pair_force(x, i, self.nbr[e] as usize);
+                }
+                *fi += acc;
+            });
+    }
+
+    /// vdW energy (zJ).
+    pub fn energy(&self, x: &[Vector3<f64>], bonds: Option<&Bonds>) -> f64 {
+        let broken = bonds
+            .and_then(|b| b.breakage.as_ref())
+            .map(|br| br.broken.as_slice());
+        0.5 * super::det_sum(x.len(), |i| {
+            let mut e = 0.0;
+            for k in self.off[i] as usize..self.off[i + 1] as usize {
+                if !Self::active(self.tag[k], broken) {
+                    continue;
+                }
+                let j = self.nbr[k] as usize;
+                e += self.law.energy((x[j] - x[i]).norm()) * self.volume[i] * self.volume[j];
+            }
+            e
+        })
+    }
+
+    /// Force that the positive side exerts on the negative side across plane 0 (x = 0) or
+    /// 1 (y = 0) through vdW pairs (pN).
+    pub fn cut_force(
+        &self,
+        x: &[Vector3<f64>],
+        bonds: Option<&Bonds>,
+        plane: usize,
+    ) -> Vector3<f64> {
+        let broken = bonds
+            .and_then(|b| b.breakage.as_ref())
+            .map(|br| br.broken.as_slice());
+        let mut f = Vector3::zeros();
+        for &(i, j, t) in &self.cross[plane] {
+            if Self::active(t, broken) {
+                f += self.pair_force(x, i as usize, j as usize);
+            }
+        }
+        f
+    }
+
+    /// Per-node sum of positive pair curvatures at positions x (pN/nm), for the stable step.
+    pub fn node_stiffness(&self, x: &[Vector3<f64>], i: usize) -> f64 {
+        (self.off[i] as usize..self.off[i + 1] as usize)
+            .map(|e| {
+                let j = self.nbr[e] as usize;
+                self.law.curvature((x[j] - x[i]).norm()).max(0.0) * self.volume[i] * self.volume[j]
+            })
+            .sum()
+    }
+}

@@ -1,0 +1,279 @@
+//! The run loop of `perinet run`: steps the simulation, writes `history.csv`, VTK frames with
+//! their `.pvd` series and `summary.json`, and shows progress. All checks that can fail on
+//! user input happen before the output folder is touched.
+
+use super::Simulation;
+use crate::error::{Error, Result};
+use crate::io::{atomic, vtk};
+use crate::measure::HistoryRow;
+use crate::model::{Derived, Model};
+use crate::scene::LoadedScene;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub out: PathBuf,
+    /// Worker threads (0: one per core).
+    pub threads: usize,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+#[allow(non_snake_case)] // unit suffixes name the columns: force_x_pN, work_zJ
+pub struct Summary {
+    pub title: String,
+    pub scene: String,
+    pub threads: usize,
+    pub steps: u64,
+    pub dt_ns: f64,
+    pub dt_bound_ns: Option<f64>,
+    pub simulated_ns: f64,
+    pub wall_s: f64,
+    pub steps_per_s: f64,
+    pub ns_per_node_step: f64,
+    pub peak_force_x_pN: f64,
+    pub peak_force_x_time_ns: f64,
+    pub peak_force_y_pN: f64,
+    pub peak_force_y_time_ns: f64,
+    pub final_force_x_pN: f64,
+    pub final_force_y_pN: f64,
+    pub work_end_zJ: f64,
+    pub grip_work_end_zJ: f64,
+    pub energy_residual_end_zJ: f64,
+    pub broken_bonds: usize,
+    pub broken_crosslinks: usize,
+    pub neighbour_rebuilds: u64,
+    pub vtk_frames: usize,
+    pub stopped: Option<String>,
+    pub derived: Derived,
+}
+
+/// Steps at which something is written.
+struct Schedule {
+    history_every: u64,
+    vtk_every: u64,
+    vtk_steps: Vec<u64>,
+    vtk: bool,
+}
+
+impl Schedule {
+    fn new(ls: &LoadedScene, dt: f64, steps: u64) -> Self {
+        let o = &ls.scene.output;
+        let to_steps = |t: f64| ((t / dt).round() as u64).min(steps);
+        let mut vtk_steps: Vec<u64> = o.vtk_times.iter().map(|&t| to_steps(t)).collect();
+        vtk_steps.sort_unstable();
+        vtk_steps.dedup();
+        Schedule {
+            history_every: to_steps(o.history_every).max(1),
+            vtk_every: if o.vtk_every > 0.0 {
+                to_steps(o.vtk_every).max(1)
+            } else {
+                0
+            },
+            vtk_steps,
+            vtk: o.vtk,
+        }
+    }
+    fn history(&self, step: u64, last: u64) -> bool {
+        step.is_multiple_of(self.history_every) || step == last
+    }
+    fn vtk(&self, step: u64, last: u64) -> bool {
+        self.vtk
+            && (step == 0
+                || step == last
+                || (self.vtk_every > 0 && step.is_multiple_of(self.vtk_every))
+                || self.vtk_steps.binary_search(&step).is_ok())
+    }
+}
+
+struct Writer {
+    out: PathBuf,
+    history: String,
+    frames: Vec<(f64, PathBuf)>,
+}
+
+impl Writer {
+    fn new(out: &Path) -> Result<Self> {
+        std::fs::create_dir_all(out.join("vtk")).map_err(|e| Error::io(out, e))?;
+        Ok(Writer {
+            out: out.to_path_buf(),
+            history: format!("{}\n", HistoryRow::HEADER),
+            frames: Vec::new(),
+        })
+    }
+
+    fn row(&mut self, row: &HistoryRow) {
+        self.history.push_str(&row.csv());
+        self.history.push('\n');
+    }
+
+    fn flush_history(&self) -> Result<()> {
+        atomic::write(&self.out.join("history.csv"), self.history.as_bytes())
+    }
+
+    fn frame(&mut self, sim: &Simulation, name: &str, in_series: bool) -> Result<()> {
+        let path = if in_series {
+            self.out.join("vtk").join(name)
+        } else {
+            self.out.join(name)
+        };
+        write_frame(sim, &path)?;
+        if in_series {
+            self.frames.push((sim.state.t, path));
+            vtk::write_pvd(&self.out.join("run.pvd"), &self.frames)
+                .map_err(|e| Error::Other(e.to_string()))?;
+        }
+        Ok(())
+    }
+}
+
+/// Writes the current state of a simulation as one `.vtp`.
+pub fn write_frame(sim: &Simulation, path: &Path) -> Result<()> {
+    let m = &sim.model;
+    let n = m.net.nodes();
+    let disp = sim.displacement();
+    let damage = m
+        .bonds
+        .as_ref()
+        .map_or_else(|| vec![0.0; n], |b| b.damage(n));
+    let frame = vtk::VtkFrame {
+        time: sim.state.t,
+        positions: &sim.state.x,
+        displacement: &disp,
+        velocity: &sim.state.v,
+        force: &sim.state.f,
+        damage: &damage,
+        fibre: &m.net.fibre,
+    };
+    vtk::write_vtp(path, &m.net.offsets, &frame).map_err(|e| Error::Other(e.to_string()))
+}
+
+fn progress(steps: u64, quiet: bool) -> indicatif::ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(steps);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} steps  {per_sec}  ETA {eta}  {msg}",
+        )
+        .expect("valid template"),
+    );
+    bar
+}
+
+/// Runs a scene to completion and writes its outputs into `opts.out`.
+pub fn run(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
+    super::with_threads(opts.threads, || run_in_pool(ls, opts))?
+}
+
+fn run_in_pool(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
+    let model = Model::build(ls)?;
+    let steps = model.derived.steps;
+    let dt = model.derived.dt;
+    if let (Some(b), true) = (
+        model.derived.dt_bound,
+        dt > model.derived.dt_bound.unwrap_or(f64::INFINITY),
+    ) {
+        eprintln!("warning: time step {dt} ns is above the stable bound {b} ns (allow_unstable_dt = true)");
+    }
+    let schedule = Schedule::new(ls, dt, steps);
+    let mut writer = Writer::new(&opts.out)?;
+    let started = Instant::now();
+    let mut sim = Simulation::new(model);
+    let mut rows: Vec<HistoryRow> = Vec::new();
+    let first = sim.sample();
+    writer.row(&first);
+    rows.push(first);
+    if schedule.vtk(0, steps) {
+        writer.frame(&sim, "frame_000000.vtp", true)?;
+    }
+    let bar = progress(steps, opts.quiet);
+    let mut stopped = None;
+    let mut failure = None;
+    while sim.state.step < steps {
+        if let Err(nf) = sim.step() {
+            let saved = opts.out.join("last_good.vtp");
+            writer.frame(&sim, "last_good.vtp", false)?;
+            stopped = Some(format!(
+                "non-finite force at step {} (t = {} ns), node {}, {}",
+                nf.step, nf.time, nf.node, nf.effect
+            ));
+            failure = Some(Error::NonFinite {
+                step: nf.step,
+                time: nf.time,
+                node: nf.node,
+                effect: nf.effect,
+                saved,
+            });
+            break;
+        }
+        let s = sim.state.step;
+        if schedule.history(s, steps) {
+            let row = sim.sample();
+            writer.row(&row);
+            rows.push(row);
+            bar.set_position(s);
+            bar.set_message(format!(
+                "strain {:.3}  broken {}",
+                row.strain, row.broken_bonds
+            ));
+        }
+        if schedule.vtk(s, steps) {
+            writer.frame(&sim, &format!("frame_{s:06}.vtp"), true)?;
+            writer.flush_history()?;
+        }
+    }
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    writer.flush_history()?;
+    let last = *rows.last().expect("row at t = 0");
+    let peak = |get: fn(&HistoryRow) -> f64| {
+        rows.iter().fold((f64::NEG_INFINITY, 0.0), |(best, t), r| {
+            if get(r) > best {
+                (get(r), r.time_ns)
+            } else {
+                (best, t)
+            }
+        })
+    };
+    let (px, tx) = peak(|r| r.force_x_pN);
+    let (py, ty) = peak(|r| r.force_y_pN);
+    let done = sim.state.step;
+    let summary = Summary {
+        title: ls.scene.title.clone(),
+        scene: ls.path.display().to_string(),
+        threads: rayon::current_num_threads(),
+        steps: done,
+        dt_ns: dt,
+        dt_bound_ns: sim.model.derived.dt_bound,
+        simulated_ns: sim.state.t,
+        wall_s: wall,
+        steps_per_s: done as f64 / wall,
+        ns_per_node_step: wall * 1e9 / (done.max(1) as f64 * sim.model.net.nodes() as f64),
+        peak_force_x_pN: px,
+        peak_force_x_time_ns: tx,
+        peak_force_y_pN: py,
+        peak_force_y_time_ns: ty,
+        final_force_x_pN: last.force_x_pN,
+        final_force_y_pN: last.force_y_pN,
+        work_end_zJ: last.work_zJ,
+        grip_work_end_zJ: last.grip_work_zJ,
+        energy_residual_end_zJ: last.energy_residual_zJ,
+        broken_bonds: last.broken_bonds,
+        broken_crosslinks: last.broken_crosslinks,
+        neighbour_rebuilds: last.neighbour_rebuilds,
+        vtk_frames: writer.frames.len(),
+        stopped,
+        derived: sim.model.derived.clone(),
+    };
+    let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+    atomic::write(&opts.out.join("summary.json"), json.as_bytes())?;
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(summary),
+    }
+}

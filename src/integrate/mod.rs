@@ -1,0 +1,237 @@
+//! Time integration: velocity Verlet over the model, with prescribed grip components held by
+//! zero inverse mass, and the per-step measurements that need every step (cut forces for the
+//! work integral, grip power for the energy balance).
+
+pub mod driver;
+
+use crate::error::{Error, Result};
+use crate::measure::{CutForces, HistoryRow, Trapezoid};
+use crate::model::Model;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+pub struct State {
+    pub x: Vec<Vector3<f64>>,
+    pub v: Vec<Vector3<f64>>,
+    pub f: Vec<Vector3<f64>>,
+    pub t: f64,
+    pub step: u64,
+}
+
+/// Why a step failed: the first node whose force went non-finite and the effect behind it.
+#[derive(Debug, Clone)]
+pub struct NonFinite {
+    pub step: u64,
+    pub time: f64,
+    pub node: usize,
+    pub effect: String,
+}
+
+pub struct Simulation {
+    pub model: Model,
+    pub state: State,
+    pub dt: f64,
+    /// Per-component inverse mass, zero on prescribed components.
+    inv_mass: Vec<Vector3<f64>>,
+    pub cut: CutForces,
+    pub work: Trapezoid,
+    pub grip_work: Trapezoid,
+    /// Energies at t = 0, for the balance.
+    e0: Option<f64>,
+}
+
+impl Simulation {
+    pub fn new(model: Model) -> Self {
+        let n = model.net.nodes();
+        let dt = model.derived.dt;
+        let inv_mass = (0..n).map(|p| model.load.free[p] / model.mass[p]).collect();
+        let state = State {
+            x: model.net.x0.clone(),
+            v: model.load.velocity.clone(),
+            f: vec![Vector3::zeros(); n],
+            t: 0.0,
+            step: 0,
+        };
+        let mut sim = Simulation {
+            model,
+            state,
+            dt,
+            inv_mass,
+            cut: CutForces::default(),
+            work: Trapezoid::default(),
+            grip_work: Trapezoid::default(),
+            e0: None,
+        };
+        sim.compute_forces();
+        sim.measure_step();
+        sim
+    }
+
+    fn compute_forces(&mut self) {
+        let (model, state) = (&mut self.model, &mut self.state);
+        model.forces(&state.x, &mut state.f);
+    }
+
+    /// Cut forces and the two integrals that need every step.
+    fn measure_step(&mut self) {
+        let m = &self.model;
+        let x = &self.state.x;
+        let mut cut = CutForces::default();
+        if let Some(b) = &m.bonds {
+            cut.bond = [b.cut_force(0), b.cut_force(1)];
+        }
+        if let Some(vd) = &m.vdw {
+            cut.vdw = [
+                vd.cut_force(x, m.bonds.as_ref(), 0),
+                vd.cut_force(x, m.bonds.as_ref(), 1),
+            ];
+        }
+        self.cut = cut;
+        if let Some(g) = &m.load.grips {
+            let n = cut.normal();
+            let p = g.speed
+                * (if g.loaded[0] { n[0] } else { 0.0 } + if g.loaded[1] { n[1] } else { 0.0 });
+            self.work.push(self.dt, p);
+            self.grip_work
+                .push(self.dt, g.power(&self.state.v, &self.state.f));
+        }
+    }
+
+    /// One velocity-Verlet step.
+    pub fn step(&mut self) -> std::result::Result<(), NonFinite> {
+        let dt = self.dt;
+        {
+            let State { x, v, f, .. } = &mut self.state;
+            let inv = &self.inv_mass;
+            x.par_iter_mut()
+                .zip(v.par_iter_mut())
+                .zip(f.par_iter())
+                .zip(inv.par_iter())
+                .with_min_len(crate::effects::MIN_LEN)
+                .for_each(|(((x, v), f), w)| {
+                    *v += f.component_mul(w) * (0.5 * dt);
+                    *x += *v * dt;
+                });
+        }
+        self.compute_forces();
+        if let Some(node) = self.first_non_finite() {
+            return Err(NonFinite {
+                step: self.state.step + 1,
+                time: self.state.t + dt,
+                node,
+                effect: self.blame(node),
+            });
+        }
+        {
+            let State { v, f, .. } = &mut self.state;
+            let inv = &self.inv_mass;
+            v.par_iter_mut()
+                .zip(f.par_iter())
+                .zip(inv.par_iter())
+                .with_min_len(crate::effects::MIN_LEN)
+                .for_each(|((v, f), w)| *v += f.component_mul(w) * (0.5 * dt));
+        }
+        self.state.step += 1;
+        self.state.t = self.state.step as f64 * dt;
+        self.measure_step();
+        Ok(())
+    }
+
+    fn first_non_finite(&self) -> Option<usize> {
+        let bad = |p: &Vector3<f64>| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite());
+        if !self.state.f.par_iter().any(bad) && !self.state.x.par_iter().any(bad) {
+            return None;
+        }
+        (0..self.state.f.len()).find(|&i| bad(&self.state.f[i]) || bad(&self.state.x[i]))
+    }
+
+    /// Which effect made node p's force non-finite.
+    fn blame(&self, p: usize) -> String {
+        let m = &self.model;
+        if !self.state.x[p].iter().all(|c| c.is_finite()) {
+            return "position (integration)".into();
+        }
+        if let Some(b) = &m.bonds {
+            if b.incident(p)
+                .any(|(k, _)| !b.force[k].iter().all(|c| c.is_finite()))
+            {
+                return "bonds".into();
+            }
+        }
+        if m.vdw.is_some() {
+            return "vdw".into();
+        }
+        "unknown".into()
+    }
+
+    pub fn kinetic_energy(&self) -> f64 {
+        let (v, m) = (&self.state.v, &self.model.mass);
+        crate::effects::det_sum(v.len(), |i| 0.5 * m[i] * v[i].norm_squared())
+    }
+
+    pub fn strain(&self) -> f64 {
+        self.model
+            .load
+            .grips
+            .as_ref()
+            .map_or(0.0, |g| g.strain(self.state.t))
+    }
+
+    /// A full history row at the current state (energies cost a pass over bonds and pairs).
+    pub fn sample(&mut self) -> HistoryRow {
+        let m = &self.model;
+        let x = &self.state.x;
+        let kinetic = self.kinetic_energy();
+        let elastic = m.bonds.as_ref().map_or(0.0, |b| b.energy(x));
+        let vdw = m
+            .vdw
+            .as_ref()
+            .map_or(0.0, |vd| vd.energy(x, m.bonds.as_ref()));
+        let released = m.bonds.as_ref().map_or(0.0, |b| b.released());
+        let (broken, broken_xl) = m.bonds.as_ref().map_or((0, 0), |b| b.broken_counts());
+        let total = kinetic + elastic + vdw + released;
+        let e0 = *self.e0.get_or_insert(total);
+        let n = self.cut.normal();
+        HistoryRow {
+            step: self.state.step,
+            time_ns: self.state.t,
+            strain: self.strain(),
+            force_x_pN: n[0],
+            force_y_pN: n[1],
+            force_x_bond_pN: self.cut.bond[0].x,
+            force_x_vdw_pN: self.cut.vdw[0].x,
+            force_y_bond_pN: self.cut.bond[1].y,
+            force_y_vdw_pN: self.cut.vdw[1].y,
+            work_zJ: self.work.value,
+            grip_work_zJ: self.grip_work.value,
+            kinetic_zJ: kinetic,
+            elastic_zJ: elastic,
+            vdw_zJ: vdw,
+            released_zJ: released,
+            energy_residual_zJ: self.grip_work.value - (total - e0),
+            broken_bonds: broken,
+            broken_crosslinks: broken_xl,
+            vdw_pairs: m.vdw.as_ref().map_or(0, |vd| vd.list_len() / 2),
+            neighbour_rebuilds: m.vdw.as_ref().map_or(0, |vd| vd.rebuilds),
+        }
+    }
+
+    /// Displacement of every node from its reference position.
+    pub fn displacement(&self) -> Vec<Vector3<f64>> {
+        self.state
+            .x
+            .iter()
+            .zip(&self.model.net.x0)
+            .map(|(x, x0)| x - x0)
+            .collect()
+    }
+}
+
+/// Runs a closure in a rayon pool of `threads` threads (0 = rayon's default).
+pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Other(format!("cannot start {threads} threads: {e}")))?;
+    Ok(pool.install(f))
+}

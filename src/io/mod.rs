@@ -1,0 +1,5 @@
+//! Files perinet reads and writes: node tables, history CSV, VTK, JSON, atomic writes.
+
+pub mod atomic;
+pub mod table;
+pub mod vtk;

@@ -1,0 +1,573 @@
+//! VTK output of fibre-network frames for ParaView.
+//!
+//! This module owns the on-disk visualisation format: one XML PolyData file
+//! (`.vtp`) per output frame and a ParaView collection (`.pvd`) that ties the
+//! frames to simulation time.  It knows nothing about the simulation itself;
+//! callers hand it borrowed slices in a [`VtkFrame`] plus the CSR fibre
+//! offsets, and it guarantees that a file either appears complete under its
+//! final name or not at all.
+//!
+//! Layout of a `.vtp` file:
+//! * points are the current node positions (nm);
+//! * each fibre with two or more nodes is one polyline (`Lines`), each
+//!   single-node fibre one vertex (`Verts`), empty fibres produce no cell;
+//! * point data: `displacement`, `velocity`, `force` (3 × Float64),
+//!   `damage` (Float64) and `fibre` (UInt32);
+//! * cell data: `fibre` (UInt32).  VTK numbers PolyData cells verts first,
+//!   then lines, so the cell array follows that order, not fibre order.
+//!
+//! Float data is written as uncompressed little-endian base64 binary through
+//! `vtkio`; this round-trips bit-exactly through VTK 9's
+//! `vtkXMLPolyDataReader` (checked by `tests/vtk_readback.rs`).
+
+use nalgebra::Vector3;
+use std::fs::{self, File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::path::{Component, Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, DataSet, ElementType, IOBuffer, PolyDataPiece, Version,
+    VertexNumbers, Vtk,
+};
+
+/// One output frame of a fibre network.
+pub struct VtkFrame<'a> {
+    /// Simulation time, ns.
+    pub time: f64,
+    /// Current positions, nm.
+    pub positions: &'a [Vector3<f64>],
+    /// Displacement from the reference configuration, nm.
+    pub displacement: &'a [Vector3<f64>],
+    /// Velocity, nm/ns.
+    pub velocity: &'a [Vector3<f64>],
+    /// Total force, pN.
+    pub force: &'a [Vector3<f64>],
+    /// Damage in 0..1 per node.
+    pub damage: &'a [f64],
+    /// Fibre id per node.
+    pub fibre: &'a [u32],
+}
+
+/// Failure to write a `.vtp` or `.pvd` file.  Every variant names the file
+/// that was being written, since a run writes hundreds of them.
+#[derive(Debug, thiserror::Error)]
+pub enum VtkError {
+    #[error("I/O error writing {path}: {source}", path = .path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("vtkio failed to encode {path}: {source}", path = .path.display())]
+    Vtk {
+        path: PathBuf,
+        #[source]
+        source: vtkio::Error,
+    },
+    #[error(
+        "cannot write {path}: `{field}` has length {actual}, expected {expected}",
+        path = .path.display()
+    )]
+    LengthMismatch {
+        path: PathBuf,
+        field: &'static str,
+        expected: usize,
+        actual: usize,
+    },
+    #[error("cannot write {path}: {reason}", path = .path.display())]
+    Invalid { path: PathBuf, reason: String },
+}
+
+/// Writes one `.vtp` PolyData file for `frame`.
+///
+/// Fibre `k` consists of nodes `fibre_offsets[k]..fibre_offsets[k + 1]`, in
+/// order along the fibre.  The file is written to a temporary name in the
+/// same directory and renamed into place, so readers (e.g. ParaView watching
+/// a running simulation) never see a partial frame.
+pub fn write_vtp(path: &Path, fibre_offsets: &[usize], frame: &VtkFrame) -> Result<(), VtkError> {
+    validate(path, fibre_offsets, frame)?;
+    let vtk = build_polydata(fibre_offsets, frame);
+    write_atomically(path, |w| {
+        vtk.write_xml(w).map_err(|source| VtkError::Vtk {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
+}
+
+/// Writes a ParaView `.pvd` collection with one `DataSet` per `(time, file)`.
+///
+/// Files are stored relative to the directory of `path` so the output folder
+/// can be moved or copied as a whole.  Entries may be given either relative
+/// to that directory or as paths that start with it (e.g. the same
+/// `out_dir.join(..)` that was passed to [`write_vtp`]); absolute paths
+/// elsewhere are kept absolute, which ParaView also accepts.
+pub fn write_pvd(path: &Path, entries: &[(f64, PathBuf)]) -> Result<(), VtkError> {
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut xml = String::from(
+        "<?xml version=\"1.0\"?>\n\
+         <VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n\
+         \x20 <Collection>\n",
+    );
+    for (time, file) in entries {
+        if !time.is_finite() {
+            return Err(invalid(path, format!("non-finite timestep {time}")));
+        }
+        let rel = relative_to(dir, file);
+        let rel = path_to_slash_string(&rel)
+            .ok_or_else(|| invalid(path, format!("non-UTF-8 file name {}", file.display())))?;
+        // `{:?}` gives the shortest string that parses back to the same f64,
+        // so time steps keep their exact value.
+        xml.push_str(&format!(
+            "    <DataSet timestep=\"{time:?}\" group=\"\" part=\"0\" file=\"{}\"/>\n",
+            xml_escape(&rel)
+        ));
+    }
+    xml.push_str("  </Collection>\n</VTKFile>\n");
+    write_atomically(path, |w| {
+        w.write_all(xml.as_bytes()).map_err(|source| VtkError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
+}
+
+fn invalid(path: &Path, reason: String) -> VtkError {
+    VtkError::Invalid {
+        path: path.to_path_buf(),
+        reason,
+    }
+}
+
+fn validate(path: &Path, offsets: &[usize], frame: &VtkFrame) -> Result<(), VtkError> {
+    let n = frame.positions.len();
+    let lengths = [
+        ("displacement", frame.displacement.len()),
+        ("velocity", frame.velocity.len()),
+        ("force", frame.force.len()),
+        ("damage", frame.damage.len()),
+        ("fibre", frame.fibre.len()),
+    ];
+    for (field, actual) in lengths {
+        if actual != n {
+            return Err(VtkError::LengthMismatch {
+                path: path.to_path_buf(),
+                field,
+                expected: n,
+                actual,
+            });
+        }
+    }
+    let Some(&last) = offsets.last() else {
+        return Err(invalid(
+            path,
+            "fibre_offsets is empty; it needs nfibres + 1 entries".into(),
+        ));
+    };
+    if offsets[0] != 0 || last != n {
+        return Err(invalid(
+            path,
+            format!(
+                "fibre_offsets must run from 0 to {n} nodes, got {}..{last}",
+                offsets[0]
+            ),
+        ));
+    }
+    if let Some(k) = offsets.windows(2).position(|w| w[0] > w[1]) {
+        return Err(invalid(
+            path,
+            format!(
+                "fibre_offsets decreases at fibre {k}: {} > {}",
+                offsets[k],
+                offsets[k + 1]
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn flatten(v: &[Vector3<f64>]) -> Vec<f64> {
+    v.iter().flat_map(|p| [p.x, p.y, p.z]).collect()
+}
+
+fn build_polydata(offsets: &[usize], frame: &VtkFrame) -> Vtk {
+    let mut verts = Vec::new();
+    let mut vert_fibre = Vec::new();
+    let mut line_conn = Vec::new();
+    let mut line_ends = Vec::new();
+    let mut line_fibre = Vec::new();
+    for w in offsets.windows(2) {
+        let (start, end) = (w[0], w[1]);
+        // Cell fibre ids come from the per-node ids, not the CSR index, so
+        // cell and point `fibre` arrays always agree.
+        match end - start {
+            0 => {}
+            1 => {
+                verts.push(start as u64);
+                vert_fibre.push(frame.fibre[start]);
+            }
+            _ => {
+                line_conn.extend((start..end).map(|i| i as u64));
+                line_ends.push(line_conn.len() as u64);
+                line_fibre.push(frame.fibre[start]);
+            }
+        }
+    }
+    let topo = |connectivity: Vec<u64>, offsets: Vec<u64>| {
+        (!offsets.is_empty()).then_some(VertexNumbers::XML {
+            connectivity,
+            offsets,
+        })
+    };
+    let vert_ends = (1..=verts.len() as u64).collect();
+    let mut cell_fibre = vert_fibre;
+    cell_fibre.extend(line_fibre);
+
+    let point_data = vec![
+        // Marking displacement as the active vector lets ParaView's
+        // "Warp By Vector" and glyph filters pick it without configuration.
+        Attribute::DataArray(vtkio::model::DataArray {
+            name: "displacement".into(),
+            elem: ElementType::Vectors,
+            data: IOBuffer::F64(flatten(frame.displacement)),
+        }),
+        Attribute::generic("velocity", 3).with_data(flatten(frame.velocity)),
+        Attribute::generic("force", 3).with_data(flatten(frame.force)),
+        Attribute::scalars("damage", 1).with_data(frame.damage.to_vec()),
+        Attribute::generic("fibre", 1).with_data(frame.fibre.to_vec()),
+    ];
+    let cell_data = vec![Attribute::generic("fibre", 1).with_data(cell_fibre)];
+
+    Vtk {
+        // 1.0 is the XML version that introduced 64-bit block headers, which
+        // vtkio always writes; VTK warns about versions newer than it knows.
+        version: Version::new((1, 0)),
+        byte_order: ByteOrder::LittleEndian,
+        title: String::new(),
+        file_path: None,
+        data: DataSet::inline(PolyDataPiece {
+            points: IOBuffer::F64(flatten(frame.positions)),
+            verts: topo(verts, vert_ends),
+            lines: topo(line_conn, line_ends),
+            polys: None,
+            strips: None,
+            data: Attributes {
+                point: point_data,
+                cell: cell_data,
+            },
+        }),
+    }
+}
+
+/// Path of `file` relative to `dir` when it lies lexically below it,
+/// otherwise `file` unchanged (already relative to `dir`, or absolute).
+fn relative_to(dir: &Path, file: &Path) -> PathBuf {
+    if dir.as_os_str().is_empty() {
+        return file.to_path_buf();
+    }
+    match file.strip_prefix(dir) {
+        Ok(rel) => rel.to_path_buf(),
+        Err(_) => file.to_path_buf(),
+    }
+}
+
+/// VTK splits file names on `/` on every platform.
+fn path_to_slash_string(p: &Path) -> Option<String> {
+    let mut out = String::new();
+    for c in p.components() {
+        let s = match c {
+            Component::RootDir => {
+                out.push('/');
+                continue;
+            }
+            Component::Prefix(pre) => pre.as_os_str().to_str()?,
+            Component::CurDir => ".",
+            Component::ParentDir => "..",
+            Component::Normal(s) => s.to_str()?,
+        };
+        if !out.is_empty() && !out.ends_with('/') {
+            out.push('/');
+        }
+        out.push_str(s);
+    }
+    Some(out)
+}
+
+fn xml_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Removes the temporary file unless the rename succeeded, so that no error
+/// path (including a panic in the writer) leaves debris in the output folder.
+struct TempGuard {
+    path: PathBuf,
+    armed: bool,
+}
+
+impl Drop for TempGuard {
+    fn drop(&mut self) {
+        if self.armed {
+            let _ = fs::remove_file(&self.path);
+        }
+    }
+}
+
+fn write_atomically(
+    path: &Path,
+    fill: impl FnOnce(&mut BufWriter<&File>) -> Result<(), VtkError>,
+) -> Result<(), VtkError> {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let io_err = |source| VtkError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| invalid(path, "path has no file name".into()))?;
+    // Same directory as the target so the rename cannot cross filesystems;
+    // pid + counter keep concurrent writers (threads or processes) apart.
+    let tmp = path.with_file_name(format!(
+        ".{}.{}-{}.tmp",
+        name.to_string_lossy(),
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let file = OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)
+        .map_err(io_err)?;
+    let mut guard = TempGuard {
+        path: tmp,
+        armed: true,
+    };
+    let mut w = BufWriter::new(&file);
+    fill(&mut w)?;
+    w.flush().map_err(io_err)?;
+    drop(w);
+    // Without this a crash shortly after the rename can leave a truncated
+    // file under the final name on filesystems with delayed allocation.
+    file.sync_all().map_err(io_err)?;
+    drop(file);
+    fs::rename(&guard.path, path).map_err(io_err)?;
+    guard.armed = false;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Data {
+        pos: Vec<Vector3<f64>>,
+        disp: Vec<Vector3<f64>>,
+        vel: Vec<Vector3<f64>>,
+        force: Vec<Vector3<f64>>,
+        damage: Vec<f64>,
+        fibre: Vec<u32>,
+    }
+
+    impl Data {
+        fn new(offsets: &[usize]) -> Self {
+            let n = *offsets.last().unwrap();
+            let v = |s: f64| -> Vec<Vector3<f64>> {
+                (0..n)
+                    .map(|i| {
+                        let t = i as f64 + s;
+                        Vector3::new(t.sin(), t.cos() * 0.5, t.sqrt())
+                    })
+                    .collect()
+            };
+            let fibre = offsets
+                .windows(2)
+                .enumerate()
+                .flat_map(|(k, w)| std::iter::repeat_n(k as u32, w[1] - w[0]))
+                .collect();
+            Data {
+                pos: v(0.1),
+                disp: v(0.2),
+                vel: v(0.3),
+                force: v(0.4),
+                damage: (0..n).map(|i| (i as f64 * 0.37).fract()).collect(),
+                fibre,
+            }
+        }
+
+        fn frame(&self) -> VtkFrame<'_> {
+            VtkFrame {
+                time: 0.25,
+                positions: &self.pos,
+                displacement: &self.disp,
+                velocity: &self.vel,
+                force: &self.force,
+                damage: &self.damage,
+                fibre: &self.fibre,
+            }
+        }
+    }
+
+    fn dir_is_empty(dir: &Path) -> bool {
+        fs::read_dir(dir).unwrap().next().is_none()
+    }
+
+    #[test]
+    fn writes_polylines_verts_and_arrays() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f.vtp");
+        let offsets = [0, 3, 4, 6, 6];
+        let d = Data::new(&offsets);
+        write_vtp(&path, &offsets, &d.frame()).unwrap();
+
+        let text = fs::read_to_string(&path).unwrap();
+        assert!(text.contains("type=\"PolyData\""));
+        assert!(text.contains("byte_order=\"LittleEndian\""));
+        assert!(text.contains("NumberOfPoints=\"6\""));
+        assert!(text.contains("NumberOfLines=\"2\""));
+        assert!(text.contains("NumberOfVerts=\"1\""));
+        for name in ["displacement", "velocity", "force", "damage", "fibre"] {
+            assert!(text.contains(&format!("Name=\"{name}\"")), "{name}");
+        }
+        assert!(text.contains("type=\"Float64\""));
+        assert!(text.contains("type=\"UInt32\""));
+        // Only the final file: the temp file was renamed away.
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+
+        // vtkio can read back what it wrote: topology in VTK cell order.
+        let vtk = Vtk::import(&path).unwrap();
+        let DataSet::PolyData { pieces, .. } = vtk.data else {
+            panic!("not polydata")
+        };
+        let piece = pieces[0].clone().into_loaded_piece_data(None).unwrap();
+        let (conn, ends) = piece.lines.unwrap().into_xml();
+        assert_eq!(conn, vec![0, 1, 2, 4, 5]);
+        assert_eq!(ends, vec![3, 5]);
+        let (vconn, vends) = piece.verts.unwrap().into_xml();
+        assert_eq!((vconn, vends), (vec![3], vec![1]));
+        let Attribute::DataArray(cell) = &piece.data.cell[0] else {
+            panic!("cell fibre missing")
+        };
+        assert_eq!(cell.data, IOBuffer::U32(vec![1, 0, 2]));
+        let Attribute::DataArray(pts) = &piece.data.point[3] else {
+            panic!("damage missing")
+        };
+        assert_eq!(pts.data, IOBuffer::F64(d.damage.clone()));
+    }
+
+    #[test]
+    fn empty_network_is_valid() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("empty.vtp");
+        let d = Data::new(&[0]);
+        write_vtp(&path, &[0], &d.frame()).unwrap();
+        assert!(fs::read_to_string(&path)
+            .unwrap()
+            .contains("NumberOfPoints=\"0\""));
+    }
+
+    #[test]
+    fn length_mismatch_is_an_error_and_leaves_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.vtp");
+        let offsets = [0, 2, 5];
+        let mut d = Data::new(&offsets);
+        d.damage.pop();
+        let err = write_vtp(&path, &offsets, &d.frame()).unwrap_err();
+        assert!(matches!(
+            err,
+            VtkError::LengthMismatch {
+                field: "damage",
+                expected: 5,
+                actual: 4,
+                ..
+            }
+        ));
+        assert!(err.to_string().contains("bad.vtp"));
+        assert!(dir_is_empty(dir.path()));
+    }
+
+    #[test]
+    fn bad_offsets_are_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.vtp");
+        let d = Data::new(&[0, 2, 5]);
+        for offsets in [&[][..], &[0, 2][..], &[1, 2, 5][..], &[0, 4, 3, 5][..]] {
+            let err = write_vtp(&path, offsets, &d.frame()).unwrap_err();
+            assert!(matches!(err, VtkError::Invalid { .. }), "{offsets:?}");
+        }
+        assert!(dir_is_empty(dir.path()));
+    }
+
+    #[test]
+    fn io_error_names_the_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("missing").join("f.vtp");
+        let d = Data::new(&[0, 2]);
+        let err = write_vtp(&path, &[0, 2], &d.frame()).unwrap_err();
+        assert!(matches!(err, VtkError::Io { .. }));
+        assert!(err.to_string().contains("missing"));
+    }
+
+    #[test]
+    fn failed_rename_leaves_nothing_behind() {
+        let dir = tempfile::tempdir().unwrap();
+        // Renaming a file over a non-empty directory fails on every platform.
+        let path = dir.path().join("taken.vtp");
+        fs::create_dir(&path).unwrap();
+        fs::write(path.join("x"), "x").unwrap();
+        let d = Data::new(&[0, 2]);
+        let err = write_vtp(&path, &[0, 2], &d.frame()).unwrap_err();
+        assert!(matches!(err, VtkError::Io { .. }));
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn overwrites_existing_frame() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f.vtp");
+        fs::write(&path, "old").unwrap();
+        let d = Data::new(&[0, 2]);
+        write_vtp(&path, &[0, 2], &d.frame()).unwrap();
+        assert!(fs::read_to_string(&path).unwrap().starts_with("<VTKFile"));
+    }
+
+    #[test]
+    fn pvd_lists_relative_files_and_exact_times() {
+        let dir = tempfile::tempdir().unwrap();
+        let pvd = dir.path().join("run.pvd");
+        let entries = vec![
+            (0.1, dir.path().join("frames").join("f_0.vtp")),
+            (1e-7, PathBuf::from("f&<1>.vtp")),
+            (2.0, PathBuf::from("/abs/f_2.vtp")),
+        ];
+        write_pvd(&pvd, &entries).unwrap();
+        let text = fs::read_to_string(&pvd).unwrap();
+        assert!(text.contains("type=\"Collection\""));
+        assert!(text.contains("timestep=\"0.1\" group=\"\" part=\"0\" file=\"frames/f_0.vtp\""));
+        assert!(
+            text.contains("timestep=\"1e-7\" group=\"\" part=\"0\" file=\"f&amp;&lt;1&gt;.vtp\"")
+        );
+        assert!(text.contains("timestep=\"2.0\" group=\"\" part=\"0\" file=\"/abs/f_2.vtp\""));
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn pvd_rejects_non_finite_time() {
+        let dir = tempfile::tempdir().unwrap();
+        let pvd = dir.path().join("run.pvd");
+        let err = write_pvd(&pvd, &[(f64::NAN, PathBuf::from("a.vtp"))]).unwrap_err();
+        assert!(matches!(err, VtkError::Invalid { .. }));
+        assert!(dir_is_empty(dir.path()));
+    }
+}

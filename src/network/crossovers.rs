@@ -1,0 +1,169 @@
+//! Where fibres really touch in 3-D: segment pairs of different fibres whose centre lines come
+//! closer than the contact distance, grouped into crossovers. A top-view crossing that is
+//! apart in z is not a crossover.
+
+use super::geometry::segment_distance;
+use super::Network;
+use crate::neighbours::PointIndex;
+use nalgebra::Vector3;
+
+/// One crossover between fibres `a < b`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Crossover {
+    pub a: u32,
+    pub b: u32,
+    /// Midpoints of the closest approach of each touching segment pair.
+    pub contacts: Vec<Vector3<f64>>,
+    /// Closest centre-line distance (nm).
+    pub min_distance: f64,
+}
+
+struct Contact {
+    a: u32,
+    b: u32,
+    sa: usize,
+    sb: usize,
+    point: Vector3<f64>,
+    dist: f64,
+}
+
+/// Segments of the network as node index pairs; a one-node fibre is a point segment.
+fn segments(net: &Network) -> Vec<(usize, usize)> {
+    let mut s = Vec::new();
+    for k in 0..net.fibres() {
+        let r = net.fibre_range(k);
+        if r.len() == 1 {
+            s.push((r.start, r.start));
+        }
+        for i in r.start + 1..r.end {
+            s.push((i - 1, i));
+        }
+    }
+    s
+}
+
+/// Finds the crossovers. Touching segment pairs of the same two fibres belong to one crossover
+/// when their segment indices are within `join` of each other along both fibres.
+pub fn find(net: &Network, contact_distance: f64, join: usize) -> Vec<Crossover> {
+    let segs = segments(net);
+    let mids: Vec<Vector3<f64>> = segs
+        .iter()
+        .map(|&(i, j)| 0.5 * (net.x0[i] + net.x0[j]))
+        .collect();
+    let max_half = segs
+        .iter()
+        .map(|&(i, j)| 0.5 * (net.x0[j] - net.x0[i]).norm())
+        .fold(0.0, f64::max);
+    let index = PointIndex::new(&mids);
+    let reach = contact_distance + 2.0 * max_half;
+    let mut contacts = Vec::new();
+    let mut buf = Vec::new();
+    for (s, &(i0, i1)) in segs.iter().enumerate() {
+        buf.clear();
+        index.within(&mids, &mids[s], reach, &mut buf);
+        let fa = net.fibre[i0];
+        for &t in &buf {
+            let (j0, j1) = segs[t as usize];
+            let fb = net.fibre[j0];
+            if fb <= fa {
+                continue;
+            }
+            let (d, c1, c2) = segment_distance(&net.x0[i0], &net.x0[i1], &net.x0[j0], &net.x0[j1]);
+            if d < contact_distance {
+                contacts.push(Contact {
+                    a: fa,
+                    b: fb,
+                    sa: s,
+                    sb: t as usize,
+                    point: 0.5 * (c1 + c2),
+                    dist: d,
+                });
+            }
+        }
+    }
+    contacts.sort_by_key(|c| (c.a, c.b, c.sa, c.sb));
+    // Group by fibre pair, then join contacts that are close along both fibres.
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < contacts.len() {
+        let mut end = start + 1;
+        while end < contacts.len()
+            && (contacts[end].a, contacts[end].b) == (contacts[start].a, contacts[start].b)
+        {
+            end += 1;
+        }
+        let group = &contacts[start..end];
+        let mut parent: Vec<usize> = (0..group.len()).collect();
+        fn root(p: &mut [usize], mut i: usize) -> usize {
+            while p[i] != i {
+                p[i] = p[p[i]];
+                i = p[i];
+            }
+            i
+        }
+        for i in 0..group.len() {
+            for j in i + 1..group.len() {
+                if group[i].sa.abs_diff(group[j].sa) <= join
+                    && group[i].sb.abs_diff(group[j].sb) <= join
+                {
+                    let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+                    if ri != rj {
+                        parent[ri.max(rj)] = ri.min(rj);
+                    }
+                }
+            }
+        }
+        let mut clusters: Vec<(usize, Crossover)> = Vec::new();
+        for (i, c) in group.iter().enumerate() {
+            let r = root(&mut parent, i);
+            match clusters.iter_mut().find(|(k, _)| *k == r) {
+                Some((_, x)) => {
+                    x.contacts.push(c.point);
+                    x.min_distance = x.min_distance.min(c.dist);
+                }
+                None => clusters.push((
+                    r,
+                    Crossover {
+                        a: c.a,
+                        b: c.b,
+                        contacts: vec![c.point],
+                        min_distance: c.dist,
+                    },
+                )),
+            }
+        }
+        out.extend(clusters.into_iter().map(|(_, c)| c));
+        start = end;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(a: [f64; 3], e: [f64; 3], n: usize) -> Vec<Vector3<f64>> {
+        (0..n)
+            .map(|k| Vector3::from(a) + Vector3::from(e) * k as f64)
+            .collect()
+    }
+
+    #[test]
+    fn touching_in_3d_only() {
+        // Fibre 0 along x at z = 0; fibre 1 along y at z = 1.0 (touching);
+        // fibre 2 along y at z = 2.0 (a top-view crossing, apart in z).
+        let net = Network::from_fibres(
+            vec![
+                line([-10.0, 0.3, 0.0], [1.0, 0.0, 0.0], 21),
+                line([0.4, -10.0, 1.0], [0.0, 1.0, 0.0], 21),
+                line([5.4, -10.0, 2.0], [0.0, 1.0, 0.0], 21),
+            ],
+            1.0,
+            None,
+        );
+        let x = find(&net, 1.235, 4);
+        assert_eq!(x.len(), 1, "{x:?}");
+        assert_eq!((x[0].a, x[0].b), (0, 1));
+        assert!((x[0].min_distance - 1.0).abs() < 1e-12);
+    }
+}
