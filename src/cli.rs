@@ -263,6 +263,7 @@ fn bench(ls: &LoadedScene, steps: u64, repeat: usize) -> Result<()> {
     );
     let mut sim = Simulation::new(model);
     let (mut t_step, mut t_bond, mut t_vdw) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut t_gather, mut t_rebuild) = (Vec::new(), Vec::new());
     let mut forces = vec![Vector3::zeros(); n];
     for _ in 0..repeat.max(1) {
         let t0 = Instant::now();
@@ -280,6 +281,19 @@ fn bench(ls: &LoadedScene, steps: u64, repeat: usize) -> Result<()> {
                 b.gather(&mut forces);
             }
             t_bond.push(t0.elapsed().as_secs_f64() / steps as f64);
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                b.gather(&mut forces);
+            }
+            t_gather.push(t0.elapsed().as_secs_f64() / steps as f64);
+        }
+        if let Some(v) = sim.model.vdw.as_mut() {
+            let t0 = Instant::now();
+            let before = v.rebuilds;
+            while v.rebuilds < before + 3 {
+                v.update_forced(&x, sim.model.bonds.as_ref());
+            }
+            t_rebuild.push(t0.elapsed().as_secs_f64() / 3.0);
         }
         if let Some(v) = sim.model.vdw.as_ref() {
             let t0 = Instant::now();
@@ -304,6 +318,14 @@ fn bench(ls: &LoadedScene, steps: u64, repeat: usize) -> Result<()> {
             per_node(b),
             b * 1e9 / nb.max(1) as f64
         );
+    }
+    if !t_gather.is_empty() {
+        let g = median(t_gather);
+        println!("  of which gather:  {:6.3} ms/step", g * 1e3);
+    }
+    if !t_rebuild.is_empty() {
+        let r = median(t_rebuild);
+        println!("vdW list rebuild: {:9.3} ms each", r * 1e3);
     }
     if !t_vdw.is_empty() {
         let v = median(t_vdw);

@@ -58,6 +58,21 @@ pub fn micromodulus(
     MicroModulus { c, m }
 }
 
+/// Chunk of bonds one rayon task evaluates.
+const CHUNK: usize = 4096;
+
+/// Per-bond kernel parameters: the two nodes, r0, k, and the stretch dr = r − r0 at which the
+/// bond breaks (s_c ℓ) and at which contact sets in (s_k ℓ).
+#[derive(Debug, Clone, Copy)]
+struct BondParam {
+    i: u32,
+    j: u32,
+    r0: f64,
+    k: f64,
+    dr_crit: f64,
+    dr_contact: f64,
+}
+
 pub struct Bonds {
     pub pairs: Vec<(u32, u32)>,
     pub kind: Vec<BondKind>,
@@ -74,6 +89,8 @@ pub struct Bonds {
     adj_off: Vec<u32>,
     adj_bond: Vec<u32>,
     adj_sign: Vec<f64>,
+    /// What the kernels read per bond, packed so a bond costs one cache stream.
+    params: Vec<BondParam>,
     /// Bonds crossing x = 0 and y = 0 (by reference position) with the sign of their force on
     /// the node on the negative side.
     cross: [Vec<(u32, f64)>; 2],
@@ -97,7 +114,7 @@ impl Bonds {
         let n = topo.len();
         let nodes = x0.len();
         let l_eff: Vec<f64> = topo.r0.iter().map(|&r| r.max(floor)).collect();
-        let k = (0..n)
+        let k: Vec<f64> = (0..n)
             .map(|b| {
                 let (i, j) = topo.pairs[b];
                 c * influence(infl, topo.r0[b], horizon) * volume[i as usize] * volume[j as usize]
@@ -138,7 +155,18 @@ impl Bonds {
                 })
                 .collect()
         });
+        let params = (0..n)
+            .map(|b| BondParam {
+                i: topo.pairs[b].0,
+                j: topo.pairs[b].1,
+                r0: topo.r0[b],
+                k: k[b],
+                dr_crit: crit.as_ref().map_or(f64::INFINITY, |c| c[b] * l_eff[b]),
+                dr_contact: contact.map_or(f64::NEG_INFINITY, |c| c.strain * l_eff[b]),
+            })
+            .collect();
         Bonds {
+            params,
             cross,
             pairs: topo.pairs.clone(),
             kind: topo.kind.clone(),
@@ -191,64 +219,57 @@ impl Bonds {
     }
 
     fn pass_intact<const CONTACT: bool>(&mut self, x: &[Vector3<f64>]) {
-        let (pairs, r0, l_eff, k) = (&self.pairs, &self.r0, &self.l_eff, &self.k);
-        let contact = self.contact.unwrap_or(ContactLaw {
-            strain: 0.0,
-            stiffness: 0.0,
-        });
+        let kappa = self.contact.map_or(0.0, |c| c.stiffness);
         self.force
-            .par_iter_mut()
-            .with_min_len(MIN_LEN)
-            .enumerate()
-            .for_each(|(b, f)| {
-                let (i, j) = pairs[b];
-                let d = x[j as usize] - x[i as usize];
-                let r = d.norm();
-                let dr = r - r0[b];
-                let mut mag = dr;
-                if CONTACT {
-                    mag += contact.extra(dr, l_eff[b]);
+            .par_chunks_mut(CHUNK)
+            .zip(self.params.par_chunks(CHUNK))
+            .for_each(|(forces, params)| {
+                for (f, p) in forces.iter_mut().zip(params) {
+                    let d = x[p.j as usize] - x[p.i as usize];
+                    let r = d.norm();
+                    let dr = r - p.r0;
+                    let mut mag = dr;
+                    if CONTACT && dr < p.dr_contact {
+                        mag += kappa * (dr - p.dr_contact);
+                    }
+                    *f = if r > 0.0 {
+                        d * (p.k * mag / r)
+                    } else {
+                        Vector3::zeros()
+                    };
                 }
-                *f = if r > 0.0 {
-                    d * (k[b] * mag / r)
-                } else {
-                    Vector3::zeros()
-                };
             });
     }
 
     fn pass_breaking<const CONTACT: bool>(&mut self, x: &[Vector3<f64>]) {
-        let (pairs, r0, l_eff, k) = (&self.pairs, &self.r0, &self.l_eff, &self.k);
-        let contact = self.contact.unwrap_or(ContactLaw {
-            strain: 0.0,
-            stiffness: 0.0,
-        });
+        let kappa = self.contact.map_or(0.0, |c| c.stiffness);
         let br = self.breakage.as_mut().expect("breakage on");
-        let crit = &br.crit;
         self.force
-            .par_iter_mut()
-            .zip(br.broken.par_iter_mut())
-            .zip(br.released.par_iter_mut())
-            .with_min_len(MIN_LEN)
-            .enumerate()
-            .for_each(|(b, ((f, broken), released))| {
-                let (i, j) = pairs[b];
-                let d = x[j as usize] - x[i as usize];
-                let r = d.norm();
-                let dr = r - r0[b];
-                if !*broken && dr > crit[b] * l_eff[b] {
-                    *broken = true;
-                    *released = 0.5 * k[b] * dr * dr;
+            .par_chunks_mut(CHUNK)
+            .zip(self.params.par_chunks(CHUNK))
+            .zip(br.broken.par_chunks_mut(CHUNK))
+            .zip(br.released.par_chunks_mut(CHUNK))
+            .for_each(|(((forces, params), broken), released)| {
+                for (((f, p), broken), released) in
+                    forces.iter_mut().zip(params).zip(broken).zip(released)
+                {
+                    let d = x[p.j as usize] - x[p.i as usize];
+                    let r = d.norm();
+                    let dr = r - p.r0;
+                    if dr > p.dr_crit && !*broken {
+                        *broken = true;
+                        *released = 0.5 * p.k * dr * dr;
+                    }
+                    let mut mag = if *broken { 0.0 } else { dr };
+                    if CONTACT && dr < p.dr_contact {
+                        mag += kappa * (dr - p.dr_contact);
+                    }
+                    *f = if r > 0.0 {
+                        d * (p.k * mag / r)
+                    } else {
+                        Vector3::zeros()
+                    };
                 }
-                let mut mag = if *broken { 0.0 } else { dr };
-                if CONTACT {
-                    mag += contact.extra(dr, l_eff[b]);
-                }
-                *f = if r > 0.0 {
-                    d * (k[b] * mag / r)
-                } else {
-                    Vector3::zeros()
-                };
             });
     }
 

@@ -84,18 +84,19 @@ impl Vdw {
         out
     }
 
-    /// Rebuilds the list at positions `x` if any node moved more than skin/2 (or never built).
-    /// Returns whether it rebuilt.
+    /// Rebuilds the list at positions `x` if it may have become stale (or was never built).
+    /// A pair can only have closed in from beyond cutoff + skin to within the cut-off if its
+    /// two nodes together moved more than `skin`, so the list is exact as long as the two
+    /// largest displacements since the build sum to at most `skin`. Returns whether it rebuilt.
     pub fn update(&mut self, x: &[Vector3<f64>], bonds: Option<&Bonds>) -> bool {
         if !self.x_build.is_empty() {
-            let half = 0.5 * self.skin;
-            let limit = half * half;
-            let moved = x
+            let (d1, d2) = x
                 .par_iter()
                 .with_min_len(MIN_LEN)
                 .zip(self.x_build.par_iter())
-                .any(|(a, b)| (a - b).norm_squared() > limit);
-            if !moved {
+                .map(|(a, b)| ((a - b).norm_squared(), 0.0))
+                .reduce(|| (0.0, 0.0), top_two);
+            if d1.sqrt() + d2.sqrt() <= self.skin {
                 return false;
             }
         }
@@ -103,37 +104,68 @@ impl Vdw {
         true
     }
 
+    /// Rebuilds the list now, moved or not (benchmarks).
+    pub fn update_forced(&mut self, x: &[Vector3<f64>], bonds: Option<&Bonds>) {
+        self.rebuild(x, bonds);
+    }
+
     fn rebuild(&mut self, x: &[Vector3<f64>], bonds: Option<&Bonds>) {
         let reach = self.law.cutoff + self.skin;
-        let index = PointIndex::new(x);
+        let index = PointIndex::new_for_radius(x, reach);
         let breakage_on = bonds.is_some_and(|b| b.breakage.is_some());
         let (fibre, rule) = (&self.fibre, self.rule);
-        let lists: Vec<Vec<(u32, u32)>> = (0..x.len())
+        // One kd-tree query per run of GROUP consecutive nodes (a fibre is a chain, so they sit
+        // close together): a ball around the run's centre that covers every node's ball, then
+        // the exact test per node. Far fewer tree walks for the same exact list.
+        const GROUP: usize = 8;
+        let mut groups = Vec::with_capacity(x.len() / GROUP + 1);
+        let mut start = 0;
+        for i in 1..=x.len() {
+            if i == x.len() || i - start == GROUP || fibre[i] != fibre[start] {
+                groups.push(start..i);
+                start = i;
+            }
+        }
+        let r2 = reach * reach;
+        let lists: Vec<Vec<(u32, u32)>> = groups
             .into_par_iter()
-            .with_min_len(256)
-            .map(|i| {
-                let mut found = Vec::new();
-                index.within(x, &x[i], reach, &mut found);
-                found
-                    .into_iter()
-                    .filter(|&j| fibre[j as usize] != fibre[i])
-                    .filter_map(|j| {
-                        let bond = bonds
-                            .and_then(|b| b.between(i, j as usize))
-                            .filter(|&b| bonds.is_some_and(|bs| bs.kind[b] == BondKind::Crosslink));
-                        match (bond, rule) {
-                            (None, _) | (Some(_), BondedPairs::Include) => Some((j, UNTAGGED)),
-                            (Some(_), BondedPairs::ExcludeAlways) => None,
-                            (Some(b), BondedPairs::ExcludeWhileBonded) => {
-                                if !breakage_on {
-                                    None
-                                } else {
-                                    Some((j, b as u32))
+            .with_min_len(32)
+            .flat_map_iter(|nodes| {
+                let centre =
+                    nodes.clone().fold(Vector3::zeros(), |c, i| c + x[i]) / nodes.len() as f64;
+                let spread = nodes
+                    .clone()
+                    .map(|i| (x[i] - centre).norm())
+                    .fold(0.0, f64::max);
+                let mut candidates = Vec::new();
+                index.within(x, &centre, reach + spread, &mut candidates);
+                nodes
+                    .map(move |i| {
+                        candidates
+                            .iter()
+                            .copied()
+                            .filter(|&j| {
+                                fibre[j as usize] != fibre[i]
+                                    && (x[j as usize] - x[i]).norm_squared() <= r2
+                            })
+                            .filter_map(|j| {
+                                let bond = bonds.and_then(|bs| {
+                                    bs.between(i, j as usize)
+                                        .filter(|&b| bs.kind[b] == BondKind::Crosslink)
+                                });
+                                match (bond, rule) {
+                                    (None, _) | (Some(_), BondedPairs::Include) => {
+                                        Some((j, UNTAGGED))
+                                    }
+                                    (Some(_), BondedPairs::ExcludeAlways) => None,
+                                    (Some(b), BondedPairs::ExcludeWhileBonded) => {
+                                        breakage_on.then_some((j, b as u32))
+                                    }
                                 }
-                            }
-                        }
+                            })
+                            .collect::<Vec<_>>()
                     })
-                    .collect()
+                    .collect::<Vec<_>>()
             })
             .collect();
         self.off.clear();
@@ -269,5 +301,83 @@ impl Vdw {
                 self.law.curvature((x[j] - x[i]).norm()).max(0.0) * self.volume[i] * self.volume[j]
             })
             .sum()
+    }
+}
+
+/// Merges two (largest, second largest) pairs of squared displacements.
+fn top_two(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    let mut v = [a.0, a.1, b.0, b.1];
+    v.sort_by(|p, q| q.total_cmp(p));
+    (v[0], v[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::generate::generate;
+    use crate::scene::Generate;
+
+    /// The grouped, 2-D-indexed rebuild gives exactly the brute-force list of inter-fibre pairs
+    /// within cutoff + skin, in a thin generated network and in a thick one.
+    #[test]
+    fn verlet_list_equals_brute_force() {
+        for (thickness, seed) in [(5.0, 11u64), (60.0, 12)] {
+            let g = Generate {
+                box_min: [-40.0, -40.0, -0.5 * thickness],
+                box_max: [40.0, 40.0, 0.5 * thickness],
+                families: Generate::default()
+                    .families
+                    .into_iter()
+                    .map(|mut f| {
+                        f.count = 6;
+                        f
+                    })
+                    .collect(),
+                cut_half_width: Some(30.0),
+                ..Default::default()
+            };
+            let net = generate(&g, seed);
+            let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
+            let mut v = Vdw::new(
+                law,
+                0.7,
+                BondedPairs::Include,
+                vec![1.0; net.nodes()],
+                net.fibre.clone(),
+                &net.x0,
+            );
+            assert!(v.update(&net.x0, None));
+            let want: Vec<(u32, u32)> = crate::neighbours::pairs_within_brute(&net.x0, 3.7)
+                .into_iter()
+                .filter(|&(i, j)| net.fibre[i as usize] != net.fibre[j as usize])
+                .collect();
+            assert!(want.len() > 100, "{} pairs only", want.len());
+            assert_eq!(v.pairs(), want, "thickness {thickness}");
+        }
+    }
+
+    /// The list is rebuilt exactly when two nodes could together have moved more than the skin.
+    #[test]
+    fn rebuilds_when_two_largest_moves_exceed_skin() {
+        let x0 = vec![
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(10.0, 0.0, 0.0),
+            Vector3::new(20.0, 0.0, 0.0),
+        ];
+        let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
+        let mut v = Vdw::new(
+            law,
+            1.0,
+            BondedPairs::Include,
+            vec![1.0; 3],
+            vec![0, 1, 2],
+            &x0,
+        );
+        assert!(v.update(&x0, None));
+        let mut x = x0.clone();
+        x[0].x += 0.9; // one node moving 0.9 < skin: no pair can have closed in by more
+        assert!(!v.update(&x, None));
+        x[1].x -= 0.2; // 0.9 + 0.2 > skin
+        assert!(v.update(&x, None));
     }
 }

@@ -54,8 +54,8 @@ pub fn find(net: &Network, contact_distance: f64, join: usize) -> Vec<Crossover>
         .iter()
         .map(|&(i, j)| 0.5 * (net.x0[j] - net.x0[i]).norm())
         .fold(0.0, f64::max);
-    let index = PointIndex::new(&mids);
     let reach = contact_distance + 2.0 * max_half;
+    let index = PointIndex::new_for_radius(&mids, reach);
     let mut contacts = Vec::new();
     let mut buf = Vec::new();
     for (s, &(i0, i1)) in segs.iter().enumerate() {

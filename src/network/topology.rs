@@ -54,7 +54,7 @@ impl Topology {
 
 /// Bonds along fibres only.
 pub fn fibre_bonds(net: &Network, horizon: f64) -> Vec<(u32, u32)> {
-    let index = PointIndex::new(&net.x0);
+    let index = PointIndex::new_for_radius(&net.x0, horizon);
     let mut out = Vec::new();
     let mut buf = Vec::new();
     for (i, p) in net.x0.iter().enumerate() {
