@@ -207,7 +207,7 @@ fn forces(scene: &Path, out: &Path, strain: Option<(f64, f64)>) -> Result<()> {
     let cut = |plane: usize| -> [f64; 3] {
         let mut c = Vector3::zeros();
         if let Some(b) = &model.bonds {
-            c += b.cut_force(plane);
+            c += b.cut_force(&x, plane);
         }
         if let Some(v) = &model.vdw {
             c += v.cut_force(&x, model.bonds.as_ref(), plane);
@@ -263,7 +263,7 @@ fn bench(ls: &LoadedScene, steps: u64, repeat: usize) -> Result<()> {
     );
     let mut sim = Simulation::new(model);
     let (mut t_step, mut t_bond, mut t_vdw) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut t_gather, mut t_rebuild) = (Vec::new(), Vec::new());
+    let mut t_rebuild = Vec::new();
     let mut forces = vec![Vector3::zeros(); n];
     for _ in 0..repeat.max(1) {
         let t0 = Instant::now();
@@ -277,15 +277,9 @@ fn bench(ls: &LoadedScene, steps: u64, repeat: usize) -> Result<()> {
         if let Some(b) = sim.model.bonds.as_mut() {
             let t0 = Instant::now();
             for _ in 0..steps {
-                b.evaluate(&x);
-                b.gather(&mut forces);
+                b.evaluate_into(&x, &mut forces);
             }
             t_bond.push(t0.elapsed().as_secs_f64() / steps as f64);
-            let t0 = Instant::now();
-            for _ in 0..steps {
-                b.gather(&mut forces);
-            }
-            t_gather.push(t0.elapsed().as_secs_f64() / steps as f64);
         }
         if let Some(v) = sim.model.vdw.as_mut() {
             let t0 = Instant::now();
@@ -313,15 +307,11 @@ fn bench(ls: &LoadedScene, steps: u64, repeat: usize) -> Result<()> {
     if !t_bond.is_empty() {
         let b = median(t_bond);
         println!(
-            "bonds (eval+gather): {:6.3} ms/step  {:7.2} ns per node-step  {:5.2} ns per bond",
+            "bonds:            {:9.3} ms/step  {:7.2} ns per node-step  {:5.2} ns per bond",
             b * 1e3,
             per_node(b),
             b * 1e9 / nb.max(1) as f64
         );
-    }
-    if !t_gather.is_empty() {
-        let g = median(t_gather);
-        println!("  of which gather:  {:6.3} ms/step", g * 1e3);
     }
     if !t_rebuild.is_empty() {
         let r = median(t_rebuild);

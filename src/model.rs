@@ -296,8 +296,7 @@ impl Model {
             vd.update(x, self.bonds.as_ref());
         }
         if let Some(b) = self.bonds.as_mut() {
-            b.evaluate(x);
-            b.gather(forces);
+            b.evaluate_into(x, forces);
         }
         if let Some(vd) = &self.vdw {
             vd.add_forces(x, self.bonds.as_ref(), forces);

@@ -4,10 +4,14 @@
 //! crosslink bonds, see docs/physics.md). As a spring, `f = k (r − r0)` with
 //! `k = c g V_p V_q / ℓ`; its energy is `½ k (r − r0)²`.
 //!
-//! One pass computes every bond's force once (bonds are stored in CSR order i < j); a second
-//! pass gathers them per node in a fixed order. Both are parallel and independent of the
-//! thread count. Breakage and contact are compile-time switches of the kernel, so a scene
-//! without them runs none of their bookkeeping.
+//! Layout for speed: nodes are cut into fixed chunks of [`NODE_CHUNK`] consecutive nodes. A bond
+//! whose two nodes lie in one chunk (nearly every bond along a fibre) is *local*: the task
+//! that owns the chunk evaluates it once and adds its force to both nodes, with no per-bond
+//! force array. The other bonds (mostly crosslinks between fibres far apart in node order) are
+//! *remote*: evaluated once into a per-bond force, then gathered per node in a fixed order.
+//! Every bond is evaluated by exactly one task, every node's sum runs in a fixed order, so the
+//! result does not depend on the number of threads. Breakage and contact are compile-time
+//! switches of the kernel, so a scene without them runs none of their bookkeeping.
 
 use super::breakage::Breakage;
 use super::contact::ContactLaw;
@@ -58,15 +62,17 @@ pub fn micromodulus(
     MicroModulus { c, m }
 }
 
-/// Chunk of bonds one rayon task evaluates.
-const CHUNK: usize = 4096;
+/// Nodes per chunk of the local-bond kernel: small enough that a chunk's forces and positions
+/// stay in cache, large enough that few fibre bonds straddle two chunks.
+pub const NODE_CHUNK: usize = 1024;
 
-/// Per-bond kernel parameters: the two nodes, r0, k, and the stretch dr = r − r0 at which the
-/// bond breaks (s_c ℓ) and at which contact sets in (s_k ℓ).
+/// Per-bond kernel parameters: the two nodes, the bond's index, r0, k, and the stretch
+/// dr = r − r0 at which the bond breaks (s_c ℓ) and at which contact sets in (s_k ℓ).
 #[derive(Debug, Clone, Copy)]
 struct BondParam {
     i: u32,
     j: u32,
+    b: u32,
     r0: f64,
     k: f64,
     dr_crit: f64,
@@ -83,17 +89,57 @@ pub struct Bonds {
     pub k: Vec<f64>,
     pub breakage: Option<Breakage>,
     pub contact: Option<ContactLaw>,
-    /// Force on `pairs[b].0` from `pairs[b].1` at the last evaluation (pN).
-    pub force: Vec<Vector3<f64>>,
-    /// Per-node CSR of incident bonds: bond index and the sign of its force on this node.
-    adj_off: Vec<u32>,
-    adj_bond: Vec<u32>,
-    adj_sign: Vec<f64>,
-    /// What the kernels read per bond, packed so a bond costs one cache stream.
+    /// All bond parameters in bond order.
     params: Vec<BondParam>,
+    /// Local bonds grouped by node chunk: chunk c owns `local[local_off[c]..local_off[c+1]]`.
+    local: Vec<BondParam>,
+    local_off: Vec<u32>,
+    /// Remote bonds, their forces on `i` from `j` at the last evaluation, and the per-node CSR
+    /// of (remote index, sign) that gathers them.
+    remote: Vec<BondParam>,
+    remote_force: Vec<Vector3<f64>>,
+    adj_off: Vec<u32>,
+    adj: Vec<(u32, f64)>,
+    /// All incident bonds of each node (bond indices), for topology queries.
+    inc_off: Vec<u32>,
+    inc: Vec<u32>,
     /// Bonds crossing x = 0 and y = 0 (by reference position) with the sign of their force on
     /// the node on the negative side.
     cross: [Vec<(u32, f64)>; 2],
+}
+
+/// Force on node i of bond p from node j at positions x.
+#[inline(always)]
+fn bond_force<const BREAK: bool, const CONTACT: bool, const UPDATE: bool>(
+    p: &BondParam,
+    x: &[Vector3<f64>],
+    kappa: f64,
+    br: Option<&Breakage>,
+) -> Vector3<f64> {
+    let d = x[p.j as usize] - x[p.i as usize];
+    let r = d.norm();
+    let dr = r - p.r0;
+    let mut mag = dr;
+    if BREAK {
+        let br = br.expect("breakage on");
+        let b = p.b as usize;
+        let mut broken = br.is_broken(b);
+        if UPDATE && !broken && dr > p.dr_crit {
+            br.set_broken(b, 0.5 * p.k * dr * dr);
+            broken = true;
+        }
+        if broken {
+            mag = 0.0;
+        }
+    }
+    if CONTACT && dr < p.dr_contact {
+        mag += kappa * (dr - p.dr_contact);
+    }
+    if r > 0.0 {
+        d * (p.k * mag / r)
+    } else {
+        Vector3::zeros()
+    }
 }
 
 impl Bonds {
@@ -121,26 +167,60 @@ impl Bonds {
                     / l_eff[b]
             })
             .collect();
-        let mut deg = vec![0u32; nodes + 1];
-        for &(i, j) in &topo.pairs {
-            deg[i as usize + 1] += 1;
-            deg[j as usize + 1] += 1;
+        let params: Vec<BondParam> = (0..n)
+            .map(|b| BondParam {
+                i: topo.pairs[b].0,
+                j: topo.pairs[b].1,
+                b: b as u32,
+                r0: topo.r0[b],
+                k: k[b],
+                dr_crit: crit.as_ref().map_or(f64::INFINITY, |c| c[b] * l_eff[b]),
+                dr_contact: contact.map_or(f64::NEG_INFINITY, |c| c.strain * l_eff[b]),
+            })
+            .collect();
+        let chunk_of = |i: u32| i as usize / NODE_CHUNK;
+        let (mut local, remote): (Vec<BondParam>, Vec<BondParam>) =
+            params.iter().partition(|p| chunk_of(p.i) == chunk_of(p.j));
+        local.sort_by_key(|p| (chunk_of(p.i), p.b));
+        let chunks = nodes.div_ceil(NODE_CHUNK);
+        let mut local_off = vec![0u32; chunks + 1];
+        for p in &local {
+            local_off[chunk_of(p.i) + 1] += 1;
         }
-        for p in 0..nodes {
-            deg[p + 1] += deg[p];
+        for c in 0..chunks {
+            local_off[c + 1] += local_off[c];
         }
-        let adj_off = deg;
-        let mut fill = adj_off.clone();
-        let mut adj_bond = vec![0u32; 2 * n];
-        let mut adj_sign = vec![0.0; 2 * n];
-        for (b, &(i, j)) in topo.pairs.iter().enumerate() {
-            for (node, sign) in [(i, 1.0), (j, -1.0)] {
-                let e = fill[node as usize] as usize;
-                adj_bond[e] = b as u32;
-                adj_sign[e] = sign;
+        let csr = |entries: &mut dyn Iterator<Item = (u32, u32)>| -> (Vec<u32>, Vec<u32>) {
+            let list: Vec<(u32, u32)> = entries.collect();
+            let mut off = vec![0u32; nodes + 1];
+            for &(node, _) in &list {
+                off[node as usize + 1] += 1;
+            }
+            for p in 0..nodes {
+                off[p + 1] += off[p];
+            }
+            let mut fill = off.clone();
+            let mut val = vec![0u32; list.len()];
+            for &(node, v) in &list {
+                val[fill[node as usize] as usize] = v;
                 fill[node as usize] += 1;
             }
-        }
+            (off, val)
+        };
+        // Remote gather lists: entry value = 2·(remote index) + (1 if the node is j).
+        let (adj_off, adj_raw) = csr(&mut remote
+            .iter()
+            .enumerate()
+            .flat_map(|(r, p)| [(p.i, 2 * r as u32), (p.j, 2 * r as u32 + 1)]));
+        let adj = adj_raw
+            .into_iter()
+            .map(|e| (e / 2, if e % 2 == 0 { 1.0 } else { -1.0 }))
+            .collect();
+        let (inc_off, inc) = csr(&mut topo
+            .pairs
+            .iter()
+            .enumerate()
+            .flat_map(|(b, &(i, j))| [(i, b as u32), (j, b as u32)]));
         let cross = [0, 1].map(|k| {
             topo.pairs
                 .iter()
@@ -155,30 +235,24 @@ impl Bonds {
                 })
                 .collect()
         });
-        let params = (0..n)
-            .map(|b| BondParam {
-                i: topo.pairs[b].0,
-                j: topo.pairs[b].1,
-                r0: topo.r0[b],
-                k: k[b],
-                dr_crit: crit.as_ref().map_or(f64::INFINITY, |c| c[b] * l_eff[b]),
-                dr_contact: contact.map_or(f64::NEG_INFINITY, |c| c.strain * l_eff[b]),
-            })
-            .collect();
         Bonds {
+            remote_force: vec![Vector3::zeros(); remote.len()],
             params,
+            local,
+            local_off,
+            remote,
+            adj_off,
+            adj,
+            inc_off,
+            inc,
             cross,
             pairs: topo.pairs.clone(),
             kind: topo.kind.clone(),
             r0: topo.r0.clone(),
             l_eff,
             k,
-            breakage: crit.map(Breakage::new),
+            breakage: crit.map(|c| Breakage::new(c.len())),
             contact,
-            force: vec![Vector3::zeros(); n],
-            adj_off,
-            adj_bond,
-            adj_sign,
         }
     }
 
@@ -190,112 +264,100 @@ impl Bonds {
         self.pairs.is_empty()
     }
 
-    /// Incident bonds of node p: (bond index, sign of its force on p).
-    pub fn incident(&self, p: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
-        let r = self.adj_off[p] as usize..self.adj_off[p + 1] as usize;
-        r.map(move |e| (self.adj_bond[e] as usize, self.adj_sign[e]))
+    /// Bonds whose nodes lie in one node chunk (evaluated without a force array).
+    pub fn local_count(&self) -> usize {
+        self.local.len()
+    }
+
+    /// Incident bonds of node p (bond indices).
+    pub fn incident(&self, p: usize) -> impl Iterator<Item = usize> + '_ {
+        self.inc[self.inc_off[p] as usize..self.inc_off[p + 1] as usize]
+            .iter()
+            .map(|&b| b as usize)
     }
 
     /// The bond joining p and q, if any.
     pub fn between(&self, p: usize, q: usize) -> Option<usize> {
-        self.incident(p).map(|(b, _)| b).find(|&b| {
+        self.incident(p).find(|&b| {
             let (i, j) = self.pairs[b];
             (i as usize == q) || (j as usize == q)
         })
     }
 
     pub fn is_broken(&self, b: usize) -> bool {
-        self.breakage.as_ref().is_some_and(|br| br.broken[b])
+        self.breakage.as_ref().is_some_and(|br| br.is_broken(b))
     }
 
-    /// Evaluates every bond at positions `x`, breaking those past their critical strain.
-    pub fn evaluate(&mut self, x: &[Vector3<f64>]) {
-        match (self.breakage.is_some(), self.contact.is_some()) {
-            (false, false) => self.pass_intact::<false>(x),
-            (false, true) => self.pass_intact::<true>(x),
-            (true, false) => self.pass_breaking::<false>(x),
-            (true, true) => self.pass_breaking::<true>(x),
+    /// Force on `pairs[b].0` from `pairs[b].1` at positions x, without breaking anything
+    /// (the break state of the last `evaluate_into` applies).
+    pub fn force(&self, b: usize, x: &[Vector3<f64>]) -> Vector3<f64> {
+        let kappa = self.contact.map_or(0.0, |c| c.stiffness);
+        let br = self.breakage.as_ref();
+        let p = &self.params[b];
+        match (br.is_some(), self.contact.is_some()) {
+            (false, false) => bond_force::<false, false, false>(p, x, kappa, br),
+            (false, true) => bond_force::<false, true, false>(p, x, kappa, br),
+            (true, false) => bond_force::<true, false, false>(p, x, kappa, br),
+            (true, true) => bond_force::<true, true, false>(p, x, kappa, br),
         }
     }
 
-    fn pass_intact<const CONTACT: bool>(&mut self, x: &[Vector3<f64>]) {
-        let kappa = self.contact.map_or(0.0, |c| c.stiffness);
-        self.force
-            .par_chunks_mut(CHUNK)
-            .zip(self.params.par_chunks(CHUNK))
-            .for_each(|(forces, params)| {
-                for (f, p) in forces.iter_mut().zip(params) {
-                    let d = x[p.j as usize] - x[p.i as usize];
-                    let r = d.norm();
-                    let dr = r - p.r0;
-                    let mut mag = dr;
-                    if CONTACT && dr < p.dr_contact {
-                        mag += kappa * (dr - p.dr_contact);
-                    }
-                    *f = if r > 0.0 {
-                        d * (p.k * mag / r)
-                    } else {
-                        Vector3::zeros()
-                    };
-                }
-            });
+    /// Evaluates every bond at positions `x`, breaking those past their critical strain, and
+    /// adds the bond forces to `forces`.
+    pub fn evaluate_into(&mut self, x: &[Vector3<f64>], forces: &mut [Vector3<f64>]) {
+        match (self.breakage.is_some(), self.contact.is_some()) {
+            (false, false) => self.kernel::<false, false>(x, forces),
+            (false, true) => self.kernel::<false, true>(x, forces),
+            (true, false) => self.kernel::<true, false>(x, forces),
+            (true, true) => self.kernel::<true, true>(x, forces),
+        }
     }
 
-    fn pass_breaking<const CONTACT: bool>(&mut self, x: &[Vector3<f64>]) {
+    fn kernel<const BREAK: bool, const CONTACT: bool>(
+        &mut self,
+        x: &[Vector3<f64>],
+        forces: &mut [Vector3<f64>],
+    ) {
         let kappa = self.contact.map_or(0.0, |c| c.stiffness);
-        let br = self.breakage.as_mut().expect("breakage on");
-        self.force
-            .par_chunks_mut(CHUNK)
-            .zip(self.params.par_chunks(CHUNK))
-            .zip(br.broken.par_chunks_mut(CHUNK))
-            .zip(br.released.par_chunks_mut(CHUNK))
-            .for_each(|(((forces, params), broken), released)| {
-                for (((f, p), broken), released) in
-                    forces.iter_mut().zip(params).zip(broken).zip(released)
-                {
-                    let d = x[p.j as usize] - x[p.i as usize];
-                    let r = d.norm();
-                    let dr = r - p.r0;
-                    if dr > p.dr_crit && !*broken {
-                        *broken = true;
-                        *released = 0.5 * p.k * dr * dr;
-                    }
-                    let mut mag = if *broken { 0.0 } else { dr };
-                    if CONTACT && dr < p.dr_contact {
-                        mag += kappa * (dr - p.dr_contact);
-                    }
-                    *f = if r > 0.0 {
-                        d * (p.k * mag / r)
-                    } else {
-                        Vector3::zeros()
-                    };
+        let br = self.breakage.as_ref();
+        let (local, local_off) = (&self.local, &self.local_off);
+        forces
+            .par_chunks_mut(NODE_CHUNK)
+            .enumerate()
+            .for_each(|(c, fc)| {
+                let base = c * NODE_CHUNK;
+                for p in &local[local_off[c] as usize..local_off[c + 1] as usize] {
+                    let f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, br);
+                    fc[p.i as usize - base] += f;
+                    fc[p.j as usize - base] -= f;
+                }
+            });
+        let remote = &self.remote;
+        self.remote_force
+            .par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .zip(remote.par_iter())
+            .for_each(|(f, p)| *f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, br));
+        let (adj_off, adj, rf) = (&self.adj_off, &self.adj, &self.remote_force);
+        forces
+            .par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .enumerate()
+            .for_each(|(n, fp)| {
+                for &(r, sign) in &adj[adj_off[n] as usize..adj_off[n + 1] as usize] {
+                    *fp += rf[r as usize] * sign;
                 }
             });
     }
 
     /// Force the positive side exerts on the negative side across plane 0 (x = 0) or 1
-    /// (y = 0) through bonds, from the last `evaluate` (pN).
-    pub fn cut_force(&self, plane: usize) -> Vector3<f64> {
+    /// (y = 0) through bonds, at positions x after `evaluate_into` (pN).
+    pub fn cut_force(&self, x: &[Vector3<f64>], plane: usize) -> Vector3<f64> {
         self.cross[plane]
             .iter()
             .fold(Vector3::zeros(), |acc, &(b, s)| {
-                acc + self.force[b as usize] * s
+                acc + self.force(b as usize, x) * s
             })
-    }
-
-    /// Adds each node's bond forces (from the last `evaluate`) to `forces`.
-    pub fn gather(&self, forces: &mut [Vector3<f64>]) {
-        forces
-            .par_iter_mut()
-            .with_min_len(MIN_LEN)
-            .enumerate()
-            .for_each(|(p, fp)| {
-                let mut acc = Vector3::zeros();
-                for e in self.adj_off[p] as usize..self.adj_off[p + 1] as usize {
-                    acc += self.force[self.adj_bond[e] as usize] * self.adj_sign[e];
-                }
-                *fp += acc;
-            });
     }
 
     /// Elastic (and contact) energy of all bonds at positions `x` (zJ).
@@ -318,7 +380,7 @@ impl Bonds {
     /// Energy released by broken bonds so far (zJ).
     pub fn released(&self) -> f64 {
         match &self.breakage {
-            Some(br) => super::det_sum(self.len(), |b| br.released[b]),
+            Some(br) => super::det_sum(self.len(), |b| br.released(b)),
             None => 0.0,
         }
     }
@@ -328,11 +390,8 @@ impl Bonds {
         match &self.breakage {
             Some(br) => {
                 let all = br.broken_count();
-                let xl = br
-                    .broken
-                    .iter()
-                    .zip(&self.kind)
-                    .filter(|(b, k)| **b && **k == BondKind::Crosslink)
+                let xl = (0..self.len())
+                    .filter(|&b| br.is_broken(b) && self.kind[b] == BondKind::Crosslink)
                     .count();
                 (all, xl)
             }
@@ -344,11 +403,11 @@ impl Bonds {
     pub fn damage(&self, nodes: usize) -> Vec<f64> {
         (0..nodes)
             .map(|p| {
-                let n = (self.adj_off[p + 1] - self.adj_off[p]) as usize;
+                let n = (self.inc_off[p + 1] - self.inc_off[p]) as usize;
                 if n == 0 {
                     return 0.0;
                 }
-                let broken = self.incident(p).filter(|(b, _)| self.is_broken(*b)).count();
+                let broken = self.incident(p).filter(|&b| self.is_broken(b)).count();
                 broken as f64 / n as f64
             })
             .collect()
@@ -357,8 +416,6 @@ impl Bonds {
     /// Sum over node p's bonds of the largest tangent stiffness (pN/nm), for the stable step.
     pub fn node_stiffness(&self, p: usize) -> f64 {
         let extra = self.contact.map_or(0.0, |c| c.stiffness);
-        self.incident(p)
-            .map(|(b, _)| self.k[b] * (1.0 + extra))
-            .sum()
+        self.incident(p).map(|b| self.k[b] * (1.0 + extra)).sum()
     }
 }

@@ -10,6 +10,7 @@
 //! with their bond and act once it breaks.
 
 use super::bonds::Bonds;
+use super::breakage::Breakage;
 use super::lj::LjLaw;
 use super::MIN_LEN;
 use crate::neighbours::PointIndex;
@@ -200,8 +201,8 @@ impl Vdw {
     }
 
     #[inline(always)]
-    fn active(tag: u32, broken: Option<&[bool]>) -> bool {
-        tag == UNTAGGED || broken.is_some_and(|br| br[tag as usize])
+    fn active(tag: u32, broken: Option<&Breakage>) -> bool {
+        tag == UNTAGGED || broken.is_some_and(|br| br.is_broken(tag as usize))
     }
 
     /// Force on i from j (pN).
@@ -223,9 +224,7 @@ impl Vdw {
         bonds: Option<&Bonds>,
         forces: &mut [Vector3<f64>],
     ) {
-        let broken = bonds
-            .and_then(|b| b.breakage.as_ref())
-            .map(|br| br.broken.as_slice());
+        let broken = bonds.and_then(|b| b.breakage.as_ref());
         if self.any_tag {
             self.add_forces_impl::<true>(x, broken, forces)
         } else {
@@ -236,7 +235,7 @@ impl Vdw {
     fn add_forces_impl<const TAGGED: bool>(
         &self,
         x: &[Vector3<f64>],
-        broken: Option<&[bool]>,
+        broken: Option<&Breakage>,
         forces: &mut [Vector3<f64>],
     ) {
         forces
@@ -257,9 +256,7 @@ impl Vdw {
 
     /// vdW energy (zJ).
     pub fn energy(&self, x: &[Vector3<f64>], bonds: Option<&Bonds>) -> f64 {
-        let broken = bonds
-            .and_then(|b| b.breakage.as_ref())
-            .map(|br| br.broken.as_slice());
+        let broken = bonds.and_then(|b| b.breakage.as_ref());
         0.5 * super::det_sum(x.len(), |i| {
             let mut e = 0.0;
             for k in self.off[i] as usize..self.off[i + 1] as usize {
@@ -281,9 +278,7 @@ impl Vdw {
         bonds: Option<&Bonds>,
         plane: usize,
     ) -> Vector3<f64> {
-        let broken = bonds
-            .and_then(|b| b.breakage.as_ref())
-            .map(|br| br.broken.as_slice());
+        let broken = bonds.and_then(|b| b.breakage.as_ref());
         let mut f = Vector3::zeros();
         for &(i, j, t) in &self.cross[plane] {
             if Self::active(t, broken) {

@@ -78,7 +78,7 @@ impl Simulation {
         let x = &self.state.x;
         let mut cut = CutForces::default();
         if let Some(b) = &m.bonds {
-            cut.bond = [b.cut_force(0), b.cut_force(1)];
+            cut.bond = [b.cut_force(x, 0), b.cut_force(x, 1)];
         }
         if let Some(vd) = &m.vdw {
             cut.vdw = [
@@ -153,7 +153,7 @@ impl Simulation {
         }
         if let Some(b) = &m.bonds {
             if b.incident(p)
-                .any(|(k, _)| !b.force[k].iter().all(|c| c.is_finite()))
+                .any(|k| !b.force(k, &self.state.x).iter().all(|c| c.is_finite()))
             {
                 return "bonds".into();
             }
