@@ -38,6 +38,9 @@ pub enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Continue from OUT/checkpoint.bin if present (see `output.checkpoint_every`).
+        #[arg(long)]
+        resume: bool,
     },
     /// Generate the network alone and write it as .vtp or as a node-table .csv.
     Generate {
@@ -98,6 +101,7 @@ pub fn run(cli: Cli) -> Result<()> {
             out,
             threads,
             quiet,
+            resume,
         } => {
             let ls = load(scene.as_deref())?;
             let s = driver::run(
@@ -106,6 +110,7 @@ pub fn run(cli: Cli) -> Result<()> {
                     out: out.clone(),
                     threads,
                     quiet,
+                    resume,
                 },
             )?;
             println!(

@@ -41,6 +41,14 @@ impl Breakage {
         f64::from_bits(self.released[b].load(Relaxed))
     }
 
+    /// Sets the state of every bond (checkpoint restore).
+    pub fn restore(&self, broken: &[bool], released: &[f64]) {
+        for (b, (&k, &e)) in broken.iter().zip(released).enumerate() {
+            self.broken[b].store(k, Relaxed);
+            self.released[b].store(e.to_bits(), Relaxed);
+        }
+    }
+
     pub fn broken_count(&self) -> usize {
         self.broken.iter().filter(|b| b.load(Relaxed)).count()
     }

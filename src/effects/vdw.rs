@@ -105,6 +105,18 @@ impl Vdw {
         true
     }
 
+    /// Positions of the last build (checkpoints).
+    pub fn build_positions(&self) -> &[Vector3<f64>] {
+        &self.x_build
+    }
+
+    /// Restores a list built at `x_build` after `rebuilds` builds: the list is a pure
+    /// function of the build positions, so rebuilding there gives the same list.
+    pub fn restore(&mut self, x_build: &[Vector3<f64>], rebuilds: u64, bonds: Option<&Bonds>) {
+        self.rebuild(x_build, bonds);
+        self.rebuilds = rebuilds;
+    }
+
     /// Rebuilds the list now, moved or not (benchmarks).
     pub fn update_forced(&mut self, x: &[Vector3<f64>], bonds: Option<&Bonds>) {
         self.rebuild(x, bonds);

@@ -4,13 +4,16 @@
 
 use super::Simulation;
 use crate::error::{Error, Result};
-use crate::io::{atomic, vtk};
+use crate::io::{atomic, checkpoint, vtk};
 use crate::measure::HistoryRow;
 use crate::model::{Derived, Model};
 use crate::scene::LoadedScene;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// File name of the checkpoint inside the output folder.
+pub const CHECKPOINT: &str = "checkpoint.bin";
 
 #[derive(Debug, Clone)]
 pub struct RunOptions {
@@ -19,6 +22,8 @@ pub struct RunOptions {
     pub threads: usize,
     /// No progress bar.
     pub quiet: bool,
+    /// Continue from `out/checkpoint.bin` when there is one.
+    pub resume: bool,
 }
 
 #[derive(Debug, Clone, serde::Serialize)]
@@ -47,6 +52,8 @@ pub struct Summary {
     pub broken_crosslinks: usize,
     pub neighbour_rebuilds: u64,
     pub vtk_frames: usize,
+    /// Step of the checkpoint this run continued from, if it resumed.
+    pub resumed_from_step: Option<u64>,
     pub stopped: Option<String>,
     pub derived: Derived,
 }
@@ -57,6 +64,7 @@ struct Schedule {
     vtk_every: u64,
     vtk_steps: Vec<u64>,
     vtk: bool,
+    checkpoint_every: u64,
 }
 
 impl Schedule {
@@ -75,7 +83,15 @@ impl Schedule {
             },
             vtk_steps,
             vtk: o.vtk,
+            checkpoint_every: if o.checkpoint_every > 0.0 {
+                to_steps(o.checkpoint_every).max(1)
+            } else {
+                0
+            },
         }
+    }
+    fn checkpoint(&self, step: u64, last: u64) -> bool {
+        self.checkpoint_every > 0 && step < last && step.is_multiple_of(self.checkpoint_every)
     }
     fn history(&self, step: u64, last: u64) -> bool {
         step.is_multiple_of(self.history_every) || step == last
@@ -91,7 +107,7 @@ impl Schedule {
 
 struct Writer {
     out: PathBuf,
-    history: String,
+    rows: Vec<HistoryRow>,
     frames: Vec<(f64, PathBuf)>,
 }
 
@@ -100,18 +116,20 @@ impl Writer {
         std::fs::create_dir_all(out.join("vtk")).map_err(|e| Error::io(out, e))?;
         Ok(Writer {
             out: out.to_path_buf(),
-            history: format!("{}\n", HistoryRow::HEADER),
+            rows: Vec::new(),
             frames: Vec::new(),
         })
     }
 
-    fn row(&mut self, row: &HistoryRow) {
-        self.history.push_str(&row.csv());
-        self.history.push('\n');
-    }
-
     fn flush_history(&self) -> Result<()> {
-        atomic::write(&self.out.join("history.csv"), self.history.as_bytes())
+        let mut text = String::with_capacity(256 * (self.rows.len() + 1));
+        text.push_str(HistoryRow::HEADER);
+        text.push('\n');
+        for r in &self.rows {
+            text.push_str(&r.csv());
+            text.push('\n');
+        }
+        atomic::write(&self.out.join("history.csv"), text.as_bytes())
     }
 
     fn frame(&mut self, sim: &Simulation, name: &str, in_series: bool) -> Result<()> {
@@ -181,17 +199,40 @@ fn run_in_pool(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
         eprintln!("warning: time step {dt} ns is above the stable bound {b} ns (allow_unstable_dt = true)");
     }
     let schedule = Schedule::new(ls, dt, steps);
+    let digest = checkpoint::digest(&serde_json::to_string(&ls.scene).expect("scene serialises"));
+    let saved = if opts.resume && opts.out.join(CHECKPOINT).exists() {
+        let c = checkpoint::read(&opts.out.join(CHECKPOINT))?;
+        if c.scene_digest != digest {
+            return Err(Error::Other(format!(
+                "{}: the checkpoint in {} is of another scene; remove it or choose another --out",
+                ls.path.display(),
+                opts.out.display()
+            )));
+        }
+        Some(c)
+    } else {
+        None
+    };
     let mut writer = Writer::new(&opts.out)?;
     let started = Instant::now();
     let mut sim = Simulation::new(model);
-    let mut rows: Vec<HistoryRow> = Vec::new();
-    let first = sim.sample();
-    writer.row(&first);
-    rows.push(first);
-    if schedule.vtk(0, steps) {
-        writer.frame(&sim, "frame_000000.vtp", true)?;
+    let resumed_from_step = saved.as_ref().map(|c| c.step);
+    match saved {
+        Some(c) => {
+            sim.restore(&c)?;
+            writer.rows = c.rows;
+            writer.frames = c.frames;
+        }
+        None => {
+            let first = sim.sample();
+            writer.rows.push(first);
+            if schedule.vtk(0, steps) {
+                writer.frame(&sim, "frame_000000.vtp", true)?;
+            }
+        }
     }
     let bar = progress(steps, opts.quiet);
+    bar.set_position(sim.state.step);
     let mut stopped = None;
     let mut failure = None;
     while sim.state.step < steps {
@@ -214,8 +255,7 @@ fn run_in_pool(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
         let s = sim.state.step;
         if schedule.history(s, steps) {
             let row = sim.sample();
-            writer.row(&row);
-            rows.push(row);
+            writer.rows.push(row);
             bar.set_position(s);
             bar.set_message(format!(
                 "strain {:.3}  broken {}",
@@ -226,10 +266,16 @@ fn run_in_pool(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
             writer.frame(&sim, &format!("frame_{s:06}.vtp"), true)?;
             writer.flush_history()?;
         }
+        if schedule.checkpoint(s, steps) {
+            writer.flush_history()?;
+            let c = sim.checkpoint(digest, &writer.rows, &writer.frames);
+            checkpoint::write(&opts.out.join(CHECKPOINT), &c)?;
+        }
     }
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     writer.flush_history()?;
+    let rows = &writer.rows;
     let last = *rows.last().expect("row at t = 0");
     let peak = |get: fn(&HistoryRow) -> f64| {
         rows.iter().fold((f64::NEG_INFINITY, 0.0), |(best, t), r| {
@@ -267,6 +313,7 @@ fn run_in_pool(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
         broken_crosslinks: last.broken_crosslinks,
         neighbour_rebuilds: last.neighbour_rebuilds,
         vtk_frames: writer.frames.len(),
+        resumed_from_step,
         stopped,
         derived: sim.model.derived.clone(),
     };

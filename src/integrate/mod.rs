@@ -5,6 +5,7 @@
 pub mod driver;
 
 use crate::error::{Error, Result};
+use crate::io::checkpoint::Checkpoint;
 use crate::measure::{CutForces, HistoryRow, Trapezoid};
 use crate::model::Model;
 use nalgebra::Vector3;
@@ -74,6 +75,21 @@ impl Simulation {
 
     /// Cut forces and the two integrals that need every step.
     fn measure_step(&mut self) {
+        let cut = self.cut_forces();
+        self.cut = cut;
+        let m = &self.model;
+        if let Some(g) = &m.load.grips {
+            let n = cut.normal();
+            let p = g.speed
+                * (if g.loaded[0] { n[0] } else { 0.0 } + if g.loaded[1] { n[1] } else { 0.0 });
+            self.work.push(self.dt, p);
+            self.grip_work
+                .push(self.dt, g.power(&self.state.v, &self.state.f));
+        }
+    }
+
+    /// Cut-plane forces at the current state.
+    fn cut_forces(&self) -> CutForces {
         let m = &self.model;
         let x = &self.state.x;
         let mut cut = CutForces::default();
@@ -86,15 +102,7 @@ impl Simulation {
                 vd.cut_force(x, m.bonds.as_ref(), 1),
             ];
         }
-        self.cut = cut;
-        if let Some(g) = &m.load.grips {
-            let n = cut.normal();
-            let p = g.speed
-                * (if g.loaded[0] { n[0] } else { 0.0 } + if g.loaded[1] { n[1] } else { 0.0 });
-            self.work.push(self.dt, p);
-            self.grip_work
-                .push(self.dt, g.power(&self.state.v, &self.state.f));
-        }
+        cut
     }
 
     /// One velocity-Verlet step.
@@ -214,6 +222,89 @@ impl Simulation {
             vdw_pairs: m.vdw.as_ref().map_or(0, |vd| vd.list_len() / 2),
             neighbour_rebuilds: m.vdw.as_ref().map_or(0, |vd| vd.rebuilds),
         }
+    }
+
+    /// Everything needed to continue this run exactly (see [`crate::io::checkpoint`]).
+    pub fn checkpoint(
+        &self,
+        scene_digest: u64,
+        rows: &[HistoryRow],
+        frames: &[(f64, std::path::PathBuf)],
+    ) -> Checkpoint {
+        let arr = |v: &[Vector3<f64>]| v.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>();
+        let m = &self.model;
+        let (broken, released) = match m.bonds.as_ref().and_then(|b| b.breakage.as_ref()) {
+            Some(br) => (
+                (0..br.broken.len()).map(|b| br.is_broken(b)).collect(),
+                (0..br.broken.len()).map(|b| br.released(b)).collect(),
+            ),
+            None => (Vec::new(), Vec::new()),
+        };
+        Checkpoint {
+            format: crate::io::checkpoint::FORMAT,
+            scene_digest,
+            step: self.state.step,
+            x: arr(&self.state.x),
+            v: arr(&self.state.v),
+            f: arr(&self.state.f),
+            work: self.work.parts(),
+            grip_work: self.grip_work.parts(),
+            e0: self.e0,
+            broken,
+            released,
+            vdw_x_build: m
+                .vdw
+                .as_ref()
+                .map_or_else(Vec::new, |v| arr(v.build_positions())),
+            vdw_rebuilds: m.vdw.as_ref().map_or(0, |v| v.rebuilds),
+            rows: rows.to_vec(),
+            frames: frames.to_vec(),
+        }
+    }
+
+    /// Continues from a checkpoint of the same scene.
+    pub fn restore(&mut self, c: &Checkpoint) -> Result<()> {
+        let n = self.model.net.nodes();
+        let nb = self
+            .model
+            .bonds
+            .as_ref()
+            .and_then(|b| b.breakage.as_ref())
+            .map_or(0, |br| br.broken.len());
+        let nv = if self.model.vdw.is_some() { n } else { 0 };
+        if c.x.len() != n
+            || c.v.len() != n
+            || c.f.len() != n
+            || c.broken.len() != nb
+            || c.released.len() != nb
+            || c.vdw_x_build.len() != nv
+        {
+            return Err(Error::Other(
+                "the checkpoint does not match this scene's network".into(),
+            ));
+        }
+        let vec = |v: &[[f64; 3]]| {
+            v.iter()
+                .map(|p| Vector3::new(p[0], p[1], p[2]))
+                .collect::<Vec<_>>()
+        };
+        self.state.x = vec(&c.x);
+        self.state.v = vec(&c.v);
+        self.state.f = vec(&c.f);
+        self.state.step = c.step;
+        self.state.t = c.step as f64 * self.dt;
+        self.work = Trapezoid::from_parts(c.work);
+        self.grip_work = Trapezoid::from_parts(c.grip_work);
+        self.e0 = c.e0;
+        let m = &mut self.model;
+        if let Some(br) = m.bonds.as_ref().and_then(|b| b.breakage.as_ref()) {
+            br.restore(&c.broken, &c.released);
+        }
+        if let Some(v) = m.vdw.as_mut() {
+            v.restore(&vec(&c.vdw_x_build), c.vdw_rebuilds, m.bonds.as_ref());
+        }
+        self.cut = self.cut_forces();
+        Ok(())
     }
 
     /// Displacement of every node from its reference position.

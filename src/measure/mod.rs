@@ -25,7 +25,7 @@ impl CutForces {
 }
 
 /// One row of `history.csv`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 #[allow(non_snake_case)] // unit suffixes name the columns: force_x_pN, work_zJ
 pub struct HistoryRow {
     pub step: u64,
@@ -89,6 +89,17 @@ pub struct Trapezoid {
 }
 
 impl Trapezoid {
+    /// The integral and the last sample, for checkpoints.
+    pub fn parts(&self) -> (f64, Option<f64>) {
+        (self.value, self.last)
+    }
+    pub fn from_parts(p: (f64, Option<f64>)) -> Self {
+        Trapezoid {
+            value: p.0,
+            last: p.1,
+        }
+    }
+
     pub fn push(&mut self, dt: f64, y: f64) {
         if let Some(prev) = self.last {
             self.value += 0.5 * dt * (prev + y);

@@ -382,6 +382,9 @@ pub struct Output {
     /// Write VTK at all.
     #[serde(default = "d_true")]
     pub vtk: bool,
+    /// Interval of checkpoints (ns) that `perinet run --resume` continues from; 0 = none.
+    #[serde(default)]
+    pub checkpoint_every: f64,
 }
 
 fn d_box_min() -> [f64; 3] {

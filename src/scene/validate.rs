@@ -180,6 +180,7 @@ pub(super) fn validate(s: &Scene, path: &Path) -> Result<()> {
     let o = &s.output;
     c.positive("output.history_every", o.history_every)?;
     c.non_negative("output.vtk_every", o.vtk_every)?;
+    c.non_negative("output.checkpoint_every", o.checkpoint_every)?;
     for (i, t) in o.vtk_times.iter().enumerate() {
         c.within(&format!("output.vtk_times[{i}]"), *t, 0.0, r.duration)?;
     }

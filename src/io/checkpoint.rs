@@ -1,0 +1,60 @@
+//! Checkpoints: everything a run needs to continue exactly where it stopped, so that a run
+//! killed at any moment and resumed writes the same history, bit for bit, as one that was
+//! never interrupted. Written atomically (bincode, exact doubles), checked against the scene
+//! it came from by a digest of the scene text.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Bumped when the layout changes.
+pub const FORMAT: u32 = 1;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub format: u32,
+    /// FNV-1a digest of the scene text.
+    pub scene_digest: u64,
+    pub step: u64,
+    pub x: Vec<[f64; 3]>,
+    pub v: Vec<[f64; 3]>,
+    pub f: Vec<[f64; 3]>,
+    pub work: (f64, Option<f64>),
+    pub grip_work: (f64, Option<f64>),
+    pub e0: Option<f64>,
+    pub broken: Vec<bool>,
+    pub released: Vec<f64>,
+    pub vdw_x_build: Vec<[f64; 3]>,
+    pub vdw_rebuilds: u64,
+    /// The history rows and VTK frames written so far.
+    pub rows: Vec<crate::measure::HistoryRow>,
+    pub frames: Vec<(f64, std::path::PathBuf)>,
+}
+
+/// FNV-1a, 64 bit: stable across Rust versions, unlike `DefaultHasher`.
+pub fn digest(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+pub fn write(path: &Path, c: &Checkpoint) -> Result<()> {
+    let bytes =
+        bincode::serialize(c).map_err(|e| Error::Other(format!("{}: {e}", path.display())))?;
+    super::atomic::write(path, &bytes)
+}
+
+pub fn read(path: &Path) -> Result<Checkpoint> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let c: Checkpoint = bincode::deserialize(&bytes).map_err(|e| Error::Parse {
+        path: path.to_path_buf(),
+        message: format!("not a perinet checkpoint: {e}"),
+    })?;
+    if c.format != FORMAT {
+        return Err(Error::Parse {
+            path: path.to_path_buf(),
+            message: format!("checkpoint format {} (this build reads {FORMAT})", c.format),
+        });
+    }
+    Ok(c)
+}

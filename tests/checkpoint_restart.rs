@@ -1,0 +1,169 @@
+//! A run killed with SIGKILL at any moment and resumed with `--resume` finishes with a
+//! history identical, byte for byte, to the uninterrupted run (issue 5).
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const SCENE: &str = r#"
+version = 1
+seed = 5
+[network.generate]
+box_min = [-60.0, -60.0, -2.5]
+box_max = [60.0, 60.0, 2.5]
+cut_half_width = 40.0
+families = [
+  { direction = "+x", count = 6 }, { direction = "+y", count = 6 },
+  { direction = "-x", count = 6 }, { direction = "-y", count = 6 },
+]
+[effects.bonds]
+[effects.breakage]
+[effects.contact]
+[effects.crosslinks]
+fraction = 0.5
+critical_strain_sd = 0.1
+[effects.vdw]
+strength = 3.0
+[loading]
+mode = "biaxial"
+velocity = 3.0
+grip_width = 8.0
+[run]
+duration = 6.0
+[output]
+history_every = 0.05
+vtk_every = 2.0
+checkpoint_every = 0.4
+"#;
+
+fn perinet() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_perinet"))
+}
+
+fn run_to_end(scene: &Path, out: &Path, resume: bool) {
+    let mut c = perinet();
+    c.args([
+        "run",
+        scene.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    if resume {
+        c.arg("--resume");
+    }
+    let st = c.status().expect("perinet runs");
+    assert!(st.success(), "run failed: {st}");
+}
+
+#[test]
+fn killed_and_resumed_run_gives_identical_history() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("scene.toml");
+    std::fs::write(&scene, SCENE).unwrap();
+    let reference = dir.path().join("reference");
+    let t0 = Instant::now();
+    run_to_end(&scene, &reference, false);
+    let full = t0.elapsed();
+    let want = std::fs::read(reference.join("history.csv")).unwrap();
+    let rows = want.iter().filter(|&&b| b == b'\n').count();
+    assert!(rows > 100, "history has {rows} lines");
+
+    // Kill at several moments spread over the run, resuming each time from what is left.
+    let out = dir.path().join("killed");
+    let mut kills = 0;
+    for frac in [0.15, 0.35, 0.55, 0.8] {
+        let mut c = perinet();
+        c.args([
+            "run",
+            scene.to_str().unwrap(),
+            "--quiet",
+            "--threads",
+            "1",
+            "--resume",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let mut child = c.spawn().unwrap();
+        std::thread::sleep(full.mul_f64(frac).max(Duration::from_millis(30)));
+        if child.try_wait().unwrap().is_none() {
+            child.kill().unwrap(); // SIGKILL on Unix
+            kills += 1;
+        }
+        child.wait().unwrap();
+        // Never a half-written file: the history present parses line by line.
+        if let Ok(text) = std::fs::read_to_string(out.join("history.csv")) {
+            let n = text.lines().next().unwrap().split(',').count();
+            assert!(
+                text.lines().all(|l| l.split(',').count() == n),
+                "torn history.csv"
+            );
+        }
+    }
+    assert!(
+        kills >= 2,
+        "only {kills} runs were killed before they ended: the test did not test"
+    );
+    let before = perinet_checkpoint_step(&out);
+    assert!(before > 0, "no checkpoint was left by the killed runs");
+    run_to_end(&scene, &out, true);
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let s: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    assert_eq!(
+        s["resumed_from_step"].as_u64(),
+        Some(before),
+        "the last run did not resume"
+    );
+    let got = std::fs::read(out.join("history.csv")).unwrap();
+    assert!(
+        got == want,
+        "resumed history differs from the uninterrupted one"
+    );
+    let pvd_a = std::fs::read_to_string(reference.join("run.pvd")).unwrap();
+    let pvd_b = std::fs::read_to_string(out.join("run.pvd")).unwrap();
+    assert_eq!(
+        pvd_a.matches("<DataSet").count(),
+        pvd_b.matches("<DataSet").count()
+    );
+}
+
+/// Step of the checkpoint in `out`, read through the library.
+fn perinet_checkpoint_step(out: &Path) -> u64 {
+    perinet::io::checkpoint::read(&out.join("checkpoint.bin")).map_or(0, |c| c.step)
+}
+
+#[test]
+fn checkpoint_of_another_scene_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("scene.toml");
+    std::fs::write(&scene, SCENE.replace("duration = 6.0", "duration = 1.0")).unwrap();
+    let out = dir.path().join("out");
+    run_to_end(&scene, &out, false);
+    assert!(out.join("checkpoint.bin").exists());
+    std::fs::write(
+        &scene,
+        SCENE
+            .replace("duration = 6.0", "duration = 1.0")
+            .replace("seed = 5", "seed = 6"),
+    )
+    .unwrap();
+    let o = perinet()
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--quiet",
+            "--resume",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("checkpoint") && err.contains("another scene"),
+        "{err}"
+    );
+}
