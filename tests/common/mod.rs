@@ -1,0 +1,169 @@
+//! Helpers shared by the integration tests: scene builders, a seeded displacement field, the
+//! CLI runner and a history reader. Every scene here is small enough to run in well under a
+//! second in release mode.
+//!
+//! Each test binary uses a different subset, so unused items are expected.
+#![allow(dead_code)]
+
+use nalgebra::Vector3;
+use perinet::model::Model;
+use perinet::network::Network;
+use perinet::scene::LoadedScene;
+use rand::{Rng, SeedableRng};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Parses and validates scene text; `name` stands in for the file in messages.
+pub fn scene(text: &str) -> LoadedScene {
+    LoadedScene::from_str(text, Path::new("<test scene>"))
+        .unwrap_or_else(|e| panic!("test scene is invalid: {e}\n{text}"))
+}
+
+/// A small generated wavy network (paper Algorithm 1, γ = 0.3, two families, no rotation) in
+/// a 40 × 40 × 3 nm box: about 350 nodes, a dozen real 3-D crossovers. `effects` and any other
+/// sections are appended verbatim.
+pub fn small_network(seed: u64, rest: &str) -> String {
+    format!(
+        r#"version = 1
+seed = {seed}
+[network.generate]
+box_min = [-20.0, -20.0, -1.5]
+box_max = [20.0, 20.0, 1.5]
+gamma = 0.3
+families = [ {{ direction = "+x", count = 4 }}, {{ direction = "+y", count = 4 }} ]
+rotate = false
+{rest}
+"#
+    )
+}
+
+/// A medium network (four families of 12 fibres, rotated, cut to [-50, 50]²): about 5,000
+/// nodes and 30,000 bonds, enough that rayon really splits every per-node and per-bond loop
+/// (their minimum chunk is 2,048 items) when two threads are available.
+pub fn medium_network(seed: u64, rest: &str) -> String {
+    format!(
+        r#"version = 1
+seed = {seed}
+[network.generate]
+box_min = [-60.0, -60.0, -2.0]
+box_max = [60.0, 60.0, 2.0]
+gamma = 0.3
+cut_half_width = 50.0
+families = [
+  {{ direction = "+x", count = 12 }}, {{ direction = "+y", count = 12 }},
+  {{ direction = "-x", count = 12 }}, {{ direction = "-y", count = 12 }},
+]
+{rest}
+"#
+    )
+}
+
+/// Straight fibres given as (start, end, shift) with spacing Δ, then `rest`.
+pub fn straight(spacing: f64, fibres: &[([f64; 3], [f64; 3], f64)], rest: &str) -> String {
+    let list: Vec<String> = fibres
+        .iter()
+        .map(|(a, b, s)| {
+            format!(
+                "{{ start = [{:?}, {:?}, {:?}], end = [{:?}, {:?}, {:?}], shift = {:?} }}",
+                a[0], a[1], a[2], b[0], b[1], b[2], s
+            )
+        })
+        .collect();
+    format!(
+        "version = 1\n[network.straight]\nspacing = {spacing:?}\nfibres = [{}]\n{rest}\n",
+        list.join(", ")
+    )
+}
+
+/// A network of one-node fibres at the given points (for pair-law tests), with spacing Δ
+/// setting the node volumes V = A Δ.
+pub fn point_fibres(points: &[Vector3<f64>], spacing: f64) -> Network {
+    Network::from_fibres(points.iter().map(|p| vec![*p]).collect(), spacing, None)
+}
+
+/// Builds a model from scene text.
+pub fn model(text: &str) -> Model {
+    Model::build(&scene(text)).unwrap_or_else(|e| panic!("model build failed: {e}"))
+}
+
+/// Reference positions displaced by a seeded field uniform in [−amp, amp]³ (nm).
+pub fn displaced(x0: &[Vector3<f64>], amp: f64, seed: u64) -> Vec<Vector3<f64>> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    x0.iter()
+        .map(|p| {
+            p + Vector3::new(
+                rng.gen_range(-amp..=amp),
+                rng.gen_range(-amp..=amp),
+                rng.gen_range(-amp..=amp),
+            )
+        })
+        .collect()
+}
+
+/// The `perinet` binary built for this test run.
+pub fn bin() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_perinet"))
+}
+
+/// Runs `perinet` with arguments in `dir`.
+pub fn perinet(dir: &Path, args: &[&str]) -> Output {
+    Command::new(bin())
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("failed to start perinet")
+}
+
+/// Runs `perinet` and requires success, returning stdout.
+pub fn perinet_ok(dir: &Path, args: &[&str]) -> String {
+    let out = perinet(dir, args);
+    assert!(
+        out.status.success(),
+        "perinet {args:?} failed ({:?}):\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("utf-8 stdout")
+}
+
+/// history.csv as (header, rows of numbers).
+pub fn read_history(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("bad value {v}")))
+                .collect::<Vec<f64>>()
+        })
+        .collect();
+    (header, rows)
+}
+
+/// Index of a history column.
+pub fn column(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("history has no column {name}: {header:?}"))
+}
+
+/// Total energy kinetic + elastic + vdW + released of a sampled row (zJ).
+pub fn total_energy(r: &perinet::measure::HistoryRow) -> f64 {
+    r.kinetic_zJ + r.elastic_zJ + r.vdw_zJ + r.released_zJ
+}
+
+/// Energy of the model at positions x: bonds (elastic and contact) plus vdW, with the current
+/// neighbour list and break state (nothing is updated).
+pub fn potential_energy(m: &Model, x: &[Vector3<f64>]) -> f64 {
+    m.bonds.as_ref().map_or(0.0, |b| b.energy(x))
+        + m.vdw
+            .as_ref()
+            .map_or(0.0, |v| v.energy(x, m.bonds.as_ref()))
+}
