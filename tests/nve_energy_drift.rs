@@ -35,9 +35,6 @@ duration = 1.0
     )
 }
 
-/// Energy is sampled every this many steps (sampling costs a pass over bonds and pairs).
-const EVERY: u64 = 1;
-
 struct Excursion {
     /// max |E − E0| over the samples (zJ).
     worst: f64,
@@ -58,14 +55,12 @@ fn run(fraction: f64, steps: u64) -> Excursion {
     let e0 = total_energy(&sim.sample());
     let mut de = Vec::new();
     let mut ke = 0.0;
-    for s in 1..=steps {
+    for _ in 0..steps {
         sim.step().expect("finite");
-        if s % EVERY == 0 {
-            let row = sim.sample();
-            assert_eq!(row.broken_bonds, 0);
-            de.push(total_energy(&row) - e0);
-            ke += row.kinetic_zJ;
-        }
+        let row = sim.sample();
+        assert_eq!(row.broken_bonds, 0);
+        de.push(total_energy(&row) - e0);
+        ke += row.kinetic_zJ;
     }
     let tenth = de.len() / 10;
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
