@@ -167,3 +167,35 @@ pub fn potential_energy(m: &Model, x: &[Vector3<f64>]) -> f64 {
             .as_ref()
             .map_or(0.0, |v| v.energy(x, m.bonds.as_ref()))
 }
+
+/// Debian's Python with VTK 9, as tests/vtk_readback.rs uses it.
+pub const PYTHON: &str = "/usr/bin/python3";
+
+/// Reads a .pvd or .vtp with the real VTK library through tests/support/vtk_read.py and
+/// returns its JSON dump. A missing VTK is a failure, not a skip (see tests/vtk_readback.rs).
+pub fn vtk_read(path: &Path) -> serde_json::Value {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/support/vtk_read.py");
+    let out = Command::new(PYTHON)
+        .arg(&script)
+        .arg(path)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {PYTHON}: {e}; install python3-vtk9"));
+    assert!(
+        out.status.success(),
+        "vtk_read.py failed on {}:\n{}",
+        path.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("vtk_read.py printed invalid JSON")
+}
+
+/// A VTK Float64 array from `vtk_read` as f64 values (from their bit patterns).
+pub fn vtk_f64(arr: &serde_json::Value) -> Vec<f64> {
+    assert_eq!(arr["type"], "double", "VTK array type");
+    arr["bits"]
+        .as_array()
+        .expect("bits")
+        .iter()
+        .map(|b| f64::from_bits(b.as_u64().expect("u64")))
+        .collect()
+}
