@@ -7,9 +7,9 @@
 //! the round-off of the two energy sums divided by 2h. The round-off of a sum of n terms is
 //! at most n ε Σ|term| (Higham, recursive summation); this test computes Σ|term| and n for
 //! its state and allows exactly that, plus a truncation allowance of 1e-6 of the largest
-//! force: with h = 1e-5 nm and E''' bounded by (bond stiffness ≲ 6,000 pN/nm incl. the 11×
-//! contact branch) / (shortest current bond length, ≳ 0.05 nm here), (h²/6)|E'''| ≲ 2e-6 pN,
-//! while the largest force is > 10 pN. A wrong sign, a missing factor or a missing term
+//! force: with h = 1e-5 nm and E''' of order (largest bond stiffness, < 6,500 pN/nm incl. the
+//! 11× contact branch) / (shortest current bond length, > 0.05 nm), both asserted below,
+//! (h²/6)|E'''| ≲ 2e-6 pN, while the largest force is > 10 pN. A wrong sign, a missing factor or a missing term
 //! shows at O(1) of the largest force, five orders of magnitude above that.
 
 mod common;
@@ -49,7 +49,16 @@ fn regimes(m: &Model, x: &[Vector3<f64>]) -> Regimes {
         vdw_active_after_break: 0,
     };
     for (k, &(i, j)) in b.pairs.iter().enumerate() {
-        let dr = (x[j as usize] - x[i as usize]).norm() - b.r0[k];
+        let len = (x[j as usize] - x[i as usize]).norm();
+        assert!(
+            len > 0.05,
+            "bond {k} only {len} nm long: E''' bound of the header fails"
+        );
+        assert!(
+            b.k[k] * (1.0 + ct.stiffness) < 6500.0,
+            "bond {k} stiffer than assumed"
+        );
+        let dr = len - b.r0[k];
         let onset = ct.strain * b.l_eff[k];
         assert!((dr - onset).abs() > 2.0 * H, "bond {k} at the contact kink");
         if b.is_broken(k) {
