@@ -9,12 +9,10 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    #[error("{}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    // The io error is part of the message, not a separate cause: printing the chain would
+    // say it twice.
+    #[error("{}: {err}", path.display())]
+    Io { path: PathBuf, err: std::io::Error },
     #[error("{}: {message}", path.display())]
     Parse { path: PathBuf, message: String },
     #[error("{}: field `{field}` = {value}: must be {allowed}", path.display())]
@@ -30,8 +28,8 @@ pub enum Error {
         line: usize,
         message: String,
     },
-    #[error("time step {dt} ns is above the stable bound {bound} ns (Silling & Askari 2005); lower `run.dt`, or set `run.allow_unstable_dt = true` to run anyway")]
-    UnstableStep { dt: f64, bound: f64 },
+    #[error("{}: field `run.dt` = {dt}: time step {dt} ns is above the stable bound {bound} ns (Silling & Askari 2005); must be at most the bound, or set `run.allow_unstable_dt = true` to run anyway", path.display())]
+    UnstableStep { path: PathBuf, dt: f64, bound: f64 },
     #[error("the run went non-finite at step {step} (t = {time} ns): node {node}, {effect}; the last good state is in {}", saved.display())]
     NonFinite {
         step: u64,
@@ -50,7 +48,7 @@ impl Error {
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            err: source,
         }
     }
 }

@@ -74,6 +74,14 @@ pub fn build_network(ls: &LoadedScene) -> Result<Network> {
         NetworkSource::Straight(st) => generate::straight(st),
         NetworkSource::Table(t) => {
             let path = ls.resolve(&t.path);
+            if let Err(e) = std::fs::metadata(&path) {
+                return Err(Error::Invalid {
+                    path: ls.path.clone(),
+                    field: "network.table.path".into(),
+                    value: format!("{:?}", t.path),
+                    allowed: format!("a readable node table ({}: {e})", path.display()),
+                });
+            }
             crate::io::table::read(&path, t.spacing)?
         }
         NetworkSource::Lammps(l) => {
@@ -157,9 +165,10 @@ impl Model {
                 area,
                 net.spacing,
                 mat.horizon,
+                mat.bond_length_floor,
             )
         });
-        let bonds = mm.map(|mm| {
+        let mut bonds = mm.map(|mm| {
             let crit = s.effects.breakage.as_ref().map(|b| {
                 topo.crit
                     .iter()
@@ -201,6 +210,20 @@ impl Model {
                 &net.x0,
             )
         });
+        if let (Some(vd), Some(b)) = (vdw.as_ref(), bonds.as_mut()) {
+            if vd.rule == crate::scene::BondedPairs::ExcludeWhileBonded && b.breakage.is_some() {
+                let vv = (0..b.len())
+                    .map(|k| match b.kind[k] {
+                        BondKind::Crosslink => {
+                            let (i, j) = b.pairs[k];
+                            volume[i as usize] * volume[j as usize]
+                        }
+                        BondKind::Fibre => 0.0,
+                    })
+                    .collect();
+                b.set_handover(crate::effects::bonds::Handover { law: vd.law, vv });
+            }
+        }
         if let Some(vd) = vdw.as_mut() {
             vd.update(&net.x0, bonds.as_ref());
         }
@@ -218,7 +241,11 @@ impl Model {
         let dt_bound = bound.is_finite().then_some(bound);
         let dt = match (s.run.dt, dt_bound) {
             (Some(dt), Some(b)) if dt > b && !s.run.allow_unstable_dt => {
-                return Err(Error::UnstableStep { dt, bound: b });
+                return Err(Error::UnstableStep {
+                    path: ls.path.clone(),
+                    dt,
+                    bound: b,
+                });
             }
             (Some(dt), _) => dt,
             (None, Some(b)) => s.run.dt_fraction * b,

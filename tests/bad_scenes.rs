@@ -56,12 +56,16 @@ const CASES: &[Case] = &[
             "`run.dt`",
             "allow_unstable_dt",
         ],
-        names_scene: false,
+        names_scene: true,
     },
     Case {
         file: "missing_table",
-        fragments: &["tests/bad/no_such_nodes.csv", "No such file"],
-        names_scene: false,
+        fragments: &[
+            "field `network.table.path`",
+            "tests/bad/no_such_nodes.csv",
+            "No such file",
+        ],
+        names_scene: true,
     },
     Case {
         file: "wrong_version",

@@ -1,4 +1,8 @@
-//! Regression test for an engine bug (ignored until it is fixed): the calibrated
+//! Regression test (fixed): bonds exactly one horizon long were dropped by rounding, and the
+//! bond-length floor was left out of the calibration, so off-axis or finely spaced fibres were
+//! soft. Now `HORIZON_TOL` is shared by the bond search and the calibration, and the floor is
+//! part of it. What the bug looked like:
+//!
 //! micromodulus (src/effects/bonds.rs, `micromodulus`) counts m = ⌊h/Δ + 1e-9⌋ neighbours per
 //! side, with a tolerance, but the bond search (src/network/topology.rs, `fibre_bonds`, and
 //! `PointIndex::within`) keeps a pair only if |x_j − x_i|² ≤ h² exactly. When Δ divides h the
@@ -21,7 +25,6 @@ use common::*;
 use nalgebra::Vector3;
 
 #[test]
-#[ignore = "engine bug: bonds at exactly the horizon are dropped by rounding"]
 fn calibration_holds_for_a_fibre_off_the_axes() {
     let area = std::f64::consts::PI * 1.2 * 1.2 / 4.0;
     let eps = 0.01;
@@ -39,7 +42,12 @@ fn calibration_holds_for_a_fibre_off_the_axes() {
         let x: Vec<Vector3<f64>> = m.net.x0.iter().map(|p| p * (1.0 + eps)).collect();
         let mut f = vec![Vector3::zeros(); x.len()];
         m.forces(&x, &mut f);
-        let axial = m.bonds.as_ref().unwrap().cut_force(0).dot(&e.normalize());
+        let axial = m
+            .bonds
+            .as_ref()
+            .unwrap()
+            .cut_force(&x, 0)
+            .dot(&e.normalize());
         if (axial / want - 1.0).abs() > 0.005 {
             bad.push((spacing, axial / want));
         }

@@ -1,4 +1,7 @@
-//! Regression test for suspicious engine behaviour (ignored until decided and fixed): with
+//! Regression test (fixed): the LJ energy a crosslink pair takes on when its bond breaks under
+//! `exclude_while_bonded` was booked nowhere. Now the break releases ½kδ² − w(r)V_pV_q
+//! (src/effects/bonds.rs, `Handover`). What the bug looked like:
+//!
 //! the default `bonded_pairs = "exclude_while_bonded"` and breakage, a vdW pair tagged with a
 //! crosslink bond starts to act the step that bond breaks. Its nodes then often sit inside
 //! the capped core (crosslinked nodes can be 0.07 nm apart), where the pair energy is large
@@ -24,7 +27,6 @@ use common::*;
 use perinet::integrate::Simulation;
 
 #[test]
-#[ignore = "engine: vdW pairs switched on by a crosslink break are not in the energy balance"]
 fn energy_balance_closes_when_crosslinks_release_vdw_pairs() {
     let text = medium_network(
         2,

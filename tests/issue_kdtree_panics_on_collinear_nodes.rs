@@ -1,4 +1,6 @@
-//! Regression tests for an engine bug (ignored until it is fixed): `PointIndex::new`
+//! Regression test (fixed by kiddo 5.3, whose ImmutableKdTree handles shared coordinates).
+//! What the bug looked like:
+//!
 //! (src/neighbours/mod.rs) builds kiddo 4.2's `ImmutableKdTree`, which panics with
 //! `called Option::unwrap() on a None value` (kiddo-4.2.1
 //! src/immutable/float/construction.rs:92) when more than its bucket size B = 32 points share
@@ -18,7 +20,6 @@ use nalgebra::Vector3;
 use perinet::neighbours::{pairs_within, pairs_within_brute};
 
 #[test]
-#[ignore = "engine bug: kiddo 4 ImmutableKdTree panics on > 32 equal coordinates"]
 fn straight_fibre_of_101_nodes_along_x() {
     let text = straight(
         1.0,
@@ -31,7 +32,6 @@ fn straight_fibre_of_101_nodes_along_x() {
 }
 
 #[test]
-#[ignore = "engine bug: kiddo 4 ImmutableKdTree panics on > 32 equal coordinates"]
 fn neighbour_search_on_collinear_points() {
     // 100 points on the x axis, 0.5 nm apart: y and z are all equal.
     let pts: Vec<Vector3<f64>> = (0..100)

@@ -43,7 +43,7 @@ duration = 0.1
     for (k, &(i, j)) in b.pairs.iter().enumerate() {
         terms[i as usize] += 1;
         terms[j as usize] += 1;
-        s += 2.0 * b.force[k].norm();
+        s += 2.0 * b.force(k, &x).norm();
     }
     for (i, j) in v.pairs() {
         let (i, j) = (i as usize, j as usize);

@@ -38,8 +38,10 @@ pub fn influence(kind: Influence, r0: f64, horizon: f64) -> f64 {
 }
 
 /// The micromodulus. Calibrated: a straight fibre of spacing Δ under uniform strain ε has
-/// k bonds of length kΔ crossing any interior cut for k = 1..m, carrying
-/// `c ε V² Σ k g(kΔ)`; setting that equal to E A ε gives c. Continuum: `c = 2E/(A h²)`.
+/// k bonds of length kΔ crossing any interior cut for k = 1..m, each carrying
+/// `c g(kΔ) V² ε · kΔ/ℓ_k` (ℓ_k = max(kΔ, floor)), in all `c ε V² Σ k g(kΔ) kΔ/ℓ_k`;
+/// setting that equal to E A ε gives c (the floor only enters when Δ < floor).
+/// Continuum: `c = 2E/(A h²)`.
 pub fn micromodulus(
     rule: Micromodulus,
     infl: Influence,
@@ -47,14 +49,18 @@ pub fn micromodulus(
     area: f64,
     spacing: f64,
     horizon: f64,
+    floor: f64,
 ) -> MicroModulus {
-    let m = (horizon / spacing + 1e-9).floor() as usize;
+    let m = (horizon / spacing * (1.0 + crate::network::topology::HORIZON_TOL)).floor() as usize;
     let c = match rule {
         Micromodulus::Continuum => 2.0 * youngs / (area * horizon * horizon),
         Micromodulus::Calibrated => {
             let v = area * spacing;
             let sum: f64 = (1..=m)
-                .map(|k| k as f64 * influence(infl, k as f64 * spacing, horizon))
+                .map(|k| {
+                    let len = k as f64 * spacing;
+                    k as f64 * influence(infl, len, horizon) * len / len.max(floor)
+                })
                 .sum();
             youngs * area / (v * v * sum)
         }
@@ -106,6 +112,17 @@ pub struct Bonds {
     /// Bonds crossing x = 0 and y = 0 (by reference position) with the sign of their force on
     /// the node on the negative side.
     cross: [Vec<(u32, f64)>; 2],
+    /// When breaking a bond hands its node pair to the vdW law (`exclude_while_bonded`): the
+    /// law and, per bond, V_p V_q (0 for bonds whose pair gets no LJ).
+    handover: Option<Handover>,
+}
+
+/// Breaking a crosslink under `exclude_while_bonded` replaces its bond potential by the LJ
+/// potential of its node pair, so the energy the break releases is ½ k δ² − w(r) V_p V_q.
+#[derive(Debug, Clone)]
+pub struct Handover {
+    pub law: super::lj::LjLaw,
+    pub vv: Vec<f64>,
 }
 
 /// Force on node i of bond p from node j at positions x.
@@ -115,6 +132,7 @@ fn bond_force<const BREAK: bool, const CONTACT: bool, const UPDATE: bool>(
     x: &[Vector3<f64>],
     kappa: f64,
     br: Option<&Breakage>,
+    handover: Option<&Handover>,
 ) -> Vector3<f64> {
     let d = x[p.j as usize] - x[p.i as usize];
     let r = d.norm();
@@ -125,7 +143,8 @@ fn bond_force<const BREAK: bool, const CONTACT: bool, const UPDATE: bool>(
         let b = p.b as usize;
         let mut broken = br.is_broken(b);
         if UPDATE && !broken && dr > p.dr_crit {
-            br.set_broken(b, 0.5 * p.k * dr * dr);
+            let lj = handover.map_or(0.0, |h| h.law.energy(r) * h.vv[b]);
+            br.set_broken(b, 0.5 * p.k * dr * dr - lj);
             broken = true;
         }
         if broken {
@@ -253,7 +272,13 @@ impl Bonds {
             k,
             breakage: crit.map(|c| Breakage::new(c.len())),
             contact,
+            handover: None,
         }
+    }
+
+    /// Books the LJ energy a crosslink pair takes on when its bond breaks (see [`Handover`]).
+    pub fn set_handover(&mut self, h: Handover) {
+        self.handover = Some(h);
     }
 
     pub fn len(&self) -> usize {
@@ -295,10 +320,10 @@ impl Bonds {
         let br = self.breakage.as_ref();
         let p = &self.params[b];
         match (br.is_some(), self.contact.is_some()) {
-            (false, false) => bond_force::<false, false, false>(p, x, kappa, br),
-            (false, true) => bond_force::<false, true, false>(p, x, kappa, br),
-            (true, false) => bond_force::<true, false, false>(p, x, kappa, br),
-            (true, true) => bond_force::<true, true, false>(p, x, kappa, br),
+            (false, false) => bond_force::<false, false, false>(p, x, kappa, br, None),
+            (false, true) => bond_force::<false, true, false>(p, x, kappa, br, None),
+            (true, false) => bond_force::<true, false, false>(p, x, kappa, br, None),
+            (true, true) => bond_force::<true, true, false>(p, x, kappa, br, None),
         }
     }
 
@@ -320,6 +345,7 @@ impl Bonds {
     ) {
         let kappa = self.contact.map_or(0.0, |c| c.stiffness);
         let br = self.breakage.as_ref();
+        let ho = self.handover.as_ref();
         let (local, local_off) = (&self.local, &self.local_off);
         forces
             .par_chunks_mut(NODE_CHUNK)
@@ -327,7 +353,7 @@ impl Bonds {
             .for_each(|(c, fc)| {
                 let base = c * NODE_CHUNK;
                 for p in &local[local_off[c] as usize..local_off[c + 1] as usize] {
-                    let f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, br);
+                    let f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, br, ho);
                     fc[p.i as usize - base] += f;
                     fc[p.j as usize - base] -= f;
                 }
@@ -337,7 +363,7 @@ impl Bonds {
             .par_iter_mut()
             .with_min_len(MIN_LEN)
             .zip(remote.par_iter())
-            .for_each(|(f, p)| *f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, br));
+            .for_each(|(f, p)| *f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, br, ho));
         let (adj_off, adj, rf) = (&self.adj_off, &self.adj, &self.remote_force);
         forces
             .par_iter_mut()
@@ -377,7 +403,8 @@ impl Bonds {
         })
     }
 
-    /// Energy released by broken bonds so far (zJ).
+    /// Energy released by broken bonds so far (zJ): what each held when it broke, less the
+    /// LJ energy its node pair took on then (under `exclude_while_bonded`).
     pub fn released(&self) -> f64 {
         match &self.breakage {
             Some(br) => super::det_sum(self.len(), |b| br.released(b)),

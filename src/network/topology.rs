@@ -17,6 +17,12 @@ pub enum BondKind {
     Crosslink,
 }
 
+/// Relative tolerance of "within the horizon": a pair at |ξ| ≤ h (1 + HORIZON_TOL) is bonded.
+/// Node positions carry rounding, so the neighbour at exactly kΔ = h of a straight fibre sits
+/// at h(1 ± 1e-16); without a tolerance about half of those bonds would be lost, while the
+/// micromodulus calibration counts them all.
+pub const HORIZON_TOL: f64 = 1e-9;
+
 /// Marks a fibre bond in [`Topology::crossover`].
 pub const NO_CROSSOVER: u32 = u32::MAX;
 
@@ -54,6 +60,7 @@ impl Topology {
 
 /// Bonds along fibres only.
 pub fn fibre_bonds(net: &Network, horizon: f64) -> Vec<(u32, u32)> {
+    let horizon = horizon * (1.0 + HORIZON_TOL);
     let index = PointIndex::new_for_radius(&net.x0, horizon);
     let mut out = Vec::new();
     let mut buf = Vec::new();
@@ -71,7 +78,7 @@ pub fn fibre_bonds(net: &Network, horizon: f64) -> Vec<(u32, u32)> {
 
 /// Nodes of fibre `f` within `h` of any of the contact points.
 fn fused_nodes(net: &Network, f: u32, contacts: &[nalgebra::Vector3<f64>], h: f64) -> Vec<u32> {
-    let h2 = h * h;
+    let h2 = (h * (1.0 + HORIZON_TOL)).powi(2);
     net.fibre_range(f as usize)
         .filter(|&i| {
             contacts
@@ -139,7 +146,7 @@ pub fn build(
                 .collect();
         }
         draw_rule = Some((rng, mean, x.critical_strain_sd, x.negative_draw, x.draw_per));
-        let h2 = horizon * horizon;
+        let h2 = (horizon * (1.0 + HORIZON_TOL)).powi(2);
         let mut cross: Vec<(u32, u32, BondKind, u32)> = Vec::new();
         for &c in &bonded {
             let xo = &crossovers[c as usize];
