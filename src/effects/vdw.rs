@@ -95,7 +95,10 @@ impl Vdw {
                 .par_iter()
                 .with_min_len(MIN_LEN)
                 .zip(self.x_build.par_iter())
-                .map(|(a, b)| ((a - b).norm_squared(), 0.0))
+                .fold(
+                    || (0.0, 0.0),
+                    |t, (a, b)| top_two(t, ((a - b).norm_squared(), 0.0)),
+                )
                 .reduce(|| (0.0, 0.0), top_two);
             if d1.sqrt() + d2.sqrt() <= self.skin {
                 return false;
@@ -313,9 +316,13 @@ impl Vdw {
 
 /// Merges two (largest, second largest) pairs of squared displacements.
 fn top_two(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
-    let mut v = [a.0, a.1, b.0, b.1];
-    v.sort_by(|p, q| q.total_cmp(p));
-    (v[0], v[1])
+    // Each pair is (largest, second largest); the result's largest is the larger of the two
+    // largest, its second the larger of the other largest and the winner's second.
+    if a.0 >= b.0 {
+        (a.0, a.1.max(b.0))
+    } else {
+        (b.0, b.1.max(a.0))
+    }
 }
 
 #[cfg(test)]
