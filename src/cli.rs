@@ -4,6 +4,7 @@
 use crate::error::{Error, Result};
 use crate::integrate::driver::{self, RunOptions};
 use crate::integrate::{with_threads, Simulation};
+use crate::io::lammps::{self, DeckKind, ExportOptions};
 use crate::io::{atomic, table};
 use crate::model::Model;
 use crate::scene::LoadedScene;
@@ -68,6 +69,51 @@ pub enum Command {
         #[arg(long, default_value_t = 1)]
         threads: usize,
     },
+    /// Export a scene to LAMMPS: data file, input deck and the equivalent perinet scene.
+    ExportLammps {
+        scene: PathBuf,
+        /// Output folder (created): data.perinet, in.forces or in.run, scene.toml.
+        #[arg(long)]
+        out: PathBuf,
+        /// `forces`: zero steps, per-atom forces and energies; `run`: the full scene.
+        #[arg(long, value_enum, default_value_t = DeckArg::Forces)]
+        deck: DeckArg,
+        /// Uniform strain EXX,EYY about the origin applied to the written positions.
+        #[arg(long, value_parser = parse_strain)]
+        strain: Option<(f64, f64)>,
+        /// Run deck: steps (default: the scene's duration / dt).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Run deck: trajectory dump interval in steps (default: the history interval).
+        #[arg(long)]
+        dump_every: Option<u64>,
+        /// Run deck: history interval in steps (default: the history interval).
+        #[arg(long)]
+        thermo_every: Option<u64>,
+        /// Run deck: dump the surviving bonds with every trajectory frame.
+        #[arg(long)]
+        dump_bonds: bool,
+        /// Effects to remove from the scene before exporting, e.g. `breakage,vdw`.
+        #[arg(long, value_delimiter = ',', value_enum)]
+        drop: Vec<DropArg>,
+        /// Refuse breakage that needs more `fix bond/break` commands than this.
+        #[arg(long, default_value_t = 4096)]
+        max_break_types: usize,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DeckArg {
+    Forces,
+    Run,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DropArg {
+    Vdw,
+    Breakage,
+    Contact,
+    Crosslinks,
 }
 
 fn parse_strain(s: &str) -> std::result::Result<(f64, f64), String> {
@@ -135,7 +181,84 @@ pub fn run(cli: Cli) -> Result<()> {
             let ls = load(scene.as_deref())?;
             with_threads(threads, || bench(&ls, steps, repeat))?
         }
+        Command::ExportLammps {
+            scene,
+            out,
+            deck,
+            strain,
+            steps,
+            dump_every,
+            thermo_every,
+            dump_bonds,
+            drop,
+            max_break_types,
+        } => {
+            let opts = ExportOptions {
+                deck: match deck {
+                    DeckArg::Forces => DeckKind::Forces,
+                    DeckArg::Run => DeckKind::Run,
+                },
+                positions: None,
+                steps,
+                dump_every,
+                thermo_every,
+                dump_bonds,
+                max_break_types,
+            };
+            export_lammps(&scene, &out, strain, &drop, opts)
+        }
     }
+}
+
+fn export_lammps(
+    scene: &Path,
+    out: &Path,
+    strain: Option<(f64, f64)>,
+    drop: &[DropArg],
+    mut opts: ExportOptions,
+) -> Result<()> {
+    let mut ls = LoadedScene::from_file(scene)?;
+    let fx = &mut ls.scene.effects;
+    for d in drop {
+        match d {
+            DropArg::Vdw => fx.vdw = None,
+            DropArg::Breakage => fx.breakage = None,
+            DropArg::Contact => fx.contact = None,
+            DropArg::Crosslinks => fx.crosslinks = None,
+        }
+    }
+    let (ls, warnings) = lammps::compatible_scene(&ls);
+    let model = Model::build(&ls)?;
+    if let Some((exx, eyy)) = strain {
+        opts.positions = Some(
+            model
+                .net
+                .x0
+                .iter()
+                .map(|p| Vector3::new(p.x * (1.0 + exx), p.y * (1.0 + eyy), p.z))
+                .collect(),
+        );
+    }
+    let mut e = lammps::export(&ls, &model, &opts)?;
+    e.warnings.splice(0..0, warnings);
+    e.write(out)?;
+    for w in &e.warnings {
+        eprintln!("warning: {w}");
+    }
+    let st = e.stats;
+    println!(
+        "{} atoms ({} types), {} bonds in {} bond types, {} fix bond/break",
+        st.atoms, st.atom_types, st.bonds, st.bond_types, st.break_fixes
+    );
+    println!(
+        "wrote {dir}/{}, {dir}/{}, {dir}/{}; run it with: cd {dir} && lmp -in {}",
+        lammps::DATA_FILE,
+        e.deck_name,
+        lammps::SCENE_FILE,
+        e.deck_name,
+        dir = out.display()
+    );
+    Ok(())
 }
 
 fn generate(scene: &Path, out: &Path) -> Result<()> {

@@ -77,11 +77,8 @@ pub fn build_network(ls: &LoadedScene) -> Result<Network> {
             crate::io::table::read(&path, t.spacing)?
         }
         NetworkSource::Lammps(l) => {
-            return Err(Error::Other(format!(
-                "{}: reading LAMMPS data files ({}) is not available in this build",
-                ls.path.display(),
-                l.path
-            )))
+            let path = ls.resolve(&l.path);
+            crate::io::lammps::read_network(&path, l.spacing)?
         }
     };
     if net.nodes() == 0 {

@@ -1,5 +1,7 @@
-//! Files perinet reads and writes: node tables, history CSV, VTK, JSON, atomic writes.
+//! Files perinet reads and writes: node tables, history CSV, VTK, JSON, LAMMPS data files and
+//! decks, atomic writes.
 
 pub mod atomic;
+pub mod lammps;
 pub mod table;
 pub mod vtk;
