@@ -416,7 +416,7 @@ fn common(d: &DeckInput, kind: &str) -> String {
         let _ = writeln!(o, "# WARNING: {w}");
     }
     o.push('\n');
-    o.push_str("units           nano\natom_style      molecular\nboundary        s s s\nnewton          on\natom_modify     map array\n");
+    o.push_str("units           nano\natom_style      molecular\nboundary        s s s\nnewton          on\natom_modify     map array sort 0 0.0\n");
     let has_bonds = !d.bonds.is_empty();
     let vdw = s.effects.vdw.as_ref();
     if has_bonds {
@@ -615,7 +615,9 @@ fn run_deck(d: &DeckInput) -> String {
          compute         cuty negy reduce sum f_store[2]\n",
     );
     let _ = writeln!(o, "thermo          {}", d.thermo_every);
-    o.push_str("thermo_style    custom step time v_elastic_zJ v_vdw_zJ ke c_cutx c_cuty bonds\n");
+    o.push_str(
+        "thermo_style    custom step time v_elastic_zJ v_vdw_zJ pe ke c_cutx c_cuty bonds\n",
+    );
     o.push_str("thermo_modify   format float %24.17g norm no\n");
     let _ = writeln!(
         o,
