@@ -301,7 +301,9 @@ fn scene_text(ls: &LoadedScene, model: &Model, opts: &ExportOptions, steps: u64)
     });
     scene.run.dt = Some(model.derived.dt);
     if opts.steps.is_some() {
-        scene.run.duration = steps as f64 * model.derived.dt;
+        let duration = steps as f64 * model.derived.dt;
+        scene.run.duration = duration;
+        scene.output.vtk_times.retain(|&t| t <= duration);
     }
     let body = toml::to_string(&scene)
         .map_err(|e| Error::Other(format!("cannot write the exported scene: {e}")))?;
