@@ -309,6 +309,11 @@ impl Bonds {
         })
     }
 
+    /// Stretch r − r0 past which bond b breaks (s_c ℓ), when breakage is on.
+    pub fn critical_stretch(&self, b: usize) -> Option<f64> {
+        self.breakage.as_ref().map(|_| self.params[b].dr_crit)
+    }
+
     pub fn is_broken(&self, b: usize) -> bool {
         self.breakage.as_ref().is_some_and(|br| br.is_broken(b))
     }

@@ -1,6 +1,8 @@
-//! Files perinet reads and writes: node tables, history CSV, VTK, JSON, atomic writes.
+//! Files perinet reads and writes: node tables, history CSV, VTK, JSON, LAMMPS data files and
+//! decks, checkpoints, atomic writes.
 
 pub mod atomic;
 pub mod checkpoint;
+pub mod lammps;
 pub mod table;
 pub mod vtk;
