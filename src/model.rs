@@ -227,15 +227,7 @@ impl Model {
         let load = grips::setup(&net, &s.loading);
 
         // Stable step at the reference state.
-        let mut bound = f64::INFINITY;
-        for (p, m) in mass.iter().enumerate() {
-            let k = bonds.as_ref().map_or(0.0, |b| b.node_stiffness(p))
-                + vdw.as_ref().map_or(0.0, |vd| vd.node_stiffness(&net.x0, p));
-            if k > 0.0 {
-                bound = bound.min((2.0 * m / k).sqrt());
-            }
-        }
-        let dt_bound = bound.is_finite().then_some(bound);
+        let dt_bound = stable_bound(&mass, bonds.as_ref(), vdw.as_ref(), &net.x0);
         let dt = match (s.run.dt, dt_bound) {
             (Some(dt), Some(b)) if dt > b && !s.run.allow_unstable_dt => {
                 return Err(Error::UnstableStep {
@@ -326,6 +318,31 @@ impl Model {
             vd.add_forces(x, self.bonds.as_ref(), forces);
         }
     }
+}
+
+/// The Silling–Askari bound at positions x (ns): min over nodes of sqrt(2 m_p / Σ_q k_pq), with
+/// k_pq the largest tangent stiffness of each bond and the LJ curvature of each listed vdW pair
+/// at its current distance. None when nothing is stiff.
+pub fn stable_bound(
+    mass: &[f64],
+    bonds: Option<&Bonds>,
+    vdw: Option<&Vdw>,
+    x: &[Vector3<f64>],
+) -> Option<f64> {
+    use rayon::prelude::*;
+    let bound = (0..mass.len())
+        .into_par_iter()
+        .map(|p| {
+            let k = bonds.map_or(0.0, |b| b.node_stiffness(p))
+                + vdw.map_or(0.0, |vd| vd.node_stiffness(x, p));
+            if k > 0.0 {
+                (2.0 * mass[p] / k).sqrt()
+            } else {
+                f64::INFINITY
+            }
+        })
+        .reduce(|| f64::INFINITY, f64::min);
+    bound.is_finite().then_some(bound)
 }
 
 /// Adhesion energy per unit length (zJ/nm, positive) of two parallel straight fibres of node

@@ -35,6 +35,11 @@ pub struct Summary {
     pub steps: u64,
     pub dt_ns: f64,
     pub dt_bound_ns: Option<f64>,
+    /// Lowest bound met during the run (at vdW list rebuilds) and when (ns).
+    pub dt_bound_lowest_ns: Option<f64>,
+    pub dt_bound_lowest_time_ns: Option<f64>,
+    /// Set when the time step was above a bound met during the run.
+    pub warning: Option<String>,
     pub simulated_ns: f64,
     pub wall_s: f64,
     pub steps_per_s: f64,
@@ -275,6 +280,14 @@ fn run_in_pool(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     writer.flush_history()?;
+    let warning = sim.bound_seen.filter(|&(b, _)| dt > b).map(|(b, t)| {
+        format!(
+            "the time step {dt} ns was above the stable bound {b} ns met at t = {t} ns, when vdW contact had stiffened the network; lower run.dt_fraction"
+        )
+    });
+    if let Some(w) = &warning {
+        eprintln!("warning: {w}");
+    }
     let rows = &writer.rows;
     let last = *rows.last().expect("row at t = 0");
     let peak = |get: fn(&HistoryRow) -> f64| {
@@ -296,6 +309,9 @@ fn run_in_pool(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
         steps: done,
         dt_ns: dt,
         dt_bound_ns: sim.model.derived.dt_bound,
+        dt_bound_lowest_ns: sim.bound_seen.map(|b| b.0),
+        dt_bound_lowest_time_ns: sim.bound_seen.map(|b| b.1),
+        warning,
         simulated_ns: sim.state.t,
         wall_s: wall,
         steps_per_s: done as f64 / wall,

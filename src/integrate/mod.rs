@@ -39,6 +39,10 @@ pub struct Simulation {
     pub grip_work: Trapezoid,
     /// Energies at t = 0, for the balance.
     e0: Option<f64>,
+    /// Lowest stable-step bound met at a neighbour-list rebuild (vdW pairs at their current
+    /// distances), and the time it was met: contact that forms during a run can be stiffer
+    /// than anything at the reference state.
+    pub bound_seen: Option<(f64, f64)>,
 }
 
 impl Simulation {
@@ -62,6 +66,7 @@ impl Simulation {
             work: Trapezoid::default(),
             grip_work: Trapezoid::default(),
             e0: None,
+            bound_seen: None,
         };
         sim.compute_forces();
         sim.measure_step();
@@ -70,7 +75,21 @@ impl Simulation {
 
     fn compute_forces(&mut self) {
         let (model, state) = (&mut self.model, &mut self.state);
+        let before = model.vdw.as_ref().map_or(0, |v| v.rebuilds);
         model.forces(&state.x, &mut state.f);
+        if model.vdw.as_ref().is_some_and(|v| v.rebuilds != before) {
+            let b = crate::model::stable_bound(
+                &model.mass,
+                model.bonds.as_ref(),
+                model.vdw.as_ref(),
+                &state.x,
+            );
+            if let Some(b) = b {
+                if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
+                    self.bound_seen = Some((b, state.t));
+                }
+            }
+        }
     }
 
     /// Cut forces and the two integrals that need every step.
