@@ -6,6 +6,7 @@
 //! Verlet, [`measure`] records forces across cut planes, energies and work, and [`io`] writes
 //! CSV, VTK and JSON.
 
+pub mod accuracy;
 pub mod cli;
 pub mod effects;
 pub mod error;
