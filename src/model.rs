@@ -66,6 +66,9 @@ pub struct Model {
     pub derived: Derived,
 }
 
+/// Most steps a run may take: 2^53, beyond which a step count is not exact in f64.
+pub const MAX_STEPS: f64 = 9_007_199_254_740_992.0;
+
 /// The network a scene describes.
 pub fn build_network(ls: &LoadedScene) -> Result<Network> {
     let s = &ls.scene;
@@ -231,11 +234,16 @@ impl Model {
 
         // Stable step at the reference state.
         let mut bound = f64::INFINITY;
+        // The node that sets the bound, with its bond and vdW stiffness (for the message
+        // when the bound leaves no usable step).
+        let mut stiffest = (0, 0.0, 0.0);
         for (p, m) in mass.iter().enumerate() {
-            let k = bonds.as_ref().map_or(0.0, |b| b.node_stiffness(p))
-                + vdw.as_ref().map_or(0.0, |vd| vd.node_stiffness(&net.x0, p));
-            if k > 0.0 {
-                bound = bound.min((2.0 * m / k).sqrt());
+            let kb = bonds.as_ref().map_or(0.0, |b| b.node_stiffness(p));
+            let kv = vdw.as_ref().map_or(0.0, |vd| vd.node_stiffness(&net.x0, p));
+            let k = kb + kv;
+            if k > 0.0 && (2.0 * m / k).sqrt() < bound {
+                bound = (2.0 * m / k).sqrt();
+                stiffest = (p, kb, kv);
             }
         }
         let dt_bound = bound.is_finite().then_some(bound);
@@ -258,7 +266,35 @@ impl Model {
                 })
             }
         };
-        let steps = (s.run.duration / dt - 1e-9).ceil().max(1.0) as u64;
+        let steps = (s.run.duration / dt - 1e-9).ceil().max(1.0);
+        // A zero bound (a node of another fibre exactly on a node under raw LJ, or a
+        // zero-length bond with no length floor, is infinitely stiff) gives dt = 0 and a run
+        // that never ends; a bound of 1e-40 ns one that cannot. Past 2^53 steps the step
+        // count is not even exact in f64. Refuse, and say which node is to blame.
+        if steps.is_nan() || steps >= MAX_STEPS {
+            let (p, kb, kv) = stiffest;
+            let why = match (s.run.dt, dt_bound) {
+                (None, Some(b)) => format!(
+                    "; the stable bound is {b:e} ns because node {p} (fibre {}) is {}",
+                    net.fibre[p],
+                    if kb >= kv {
+                        "(nearly) infinitely stiff through a bond of (nearly) zero length: raise `material.bond_length_floor`"
+                    } else {
+                        "(nearly) on a node of another fibre under raw LJ: set `effects.vdw.core_radius` > 0 or move the nodes apart"
+                    }
+                ),
+                _ => String::new(),
+            };
+            return Err(Error::Invalid {
+                path: ls.path.clone(),
+                field: "run.dt".into(),
+                value: format!("{dt:e} ns"),
+                allowed: format!(
+                    "large enough that `run.duration` takes fewer than 2^53 steps (it takes {steps:e}){why}"
+                ),
+            });
+        }
+        let steps = steps as u64;
 
         let (adh, frac, number) = match &s.effects.vdw {
             Some(_) => {
