@@ -94,6 +94,387 @@ const CASES: &[Case] = &[
         ],
         names_scene: true,
     },
+    // Every range check of src/scene/validate.rs, one case each (tests/bad/README.md).
+    Case {
+        file: "generate_box_max_below_min",
+        fragments: &[
+            "field `network.generate.box_max` = [-20.0, 10.0, 1.0]",
+            "greater than box_min in every component",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_box_min_nan",
+        fragments: &[
+            "field `network.generate.box_min` = [-10.0, NaN, -1.0]",
+            "three finite numbers",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_gamma_negative",
+        fragments: &[
+            "field `network.generate.gamma` = -0.1",
+            "a finite number >= 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_gamma_step_zero",
+        fragments: &[
+            "field `network.generate.gamma_step` = 0",
+            "a finite number > 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_n_max_zero",
+        fragments: &["field `network.generate.n_max` = 0", "at least 1"],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_seed_band_negative",
+        fragments: &[
+            "field `network.generate.seed_band` = -1",
+            "a finite number > 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_families_empty",
+        fragments: &[
+            "field `network.generate.families` = []",
+            "at least one family",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_family_direction",
+        fragments: &[
+            "field `network.generate.families[0].direction` = \"+w\"",
+            "one of \"+x\", \"-x\", \"+y\", \"-y\", \"+z\", \"-z\"",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_family_gamma_negative",
+        fragments: &[
+            "field `network.generate.families[0].gamma` = -1",
+            "a finite number >= 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_cut_half_width_zero",
+        fragments: &[
+            "field `network.generate.cut_half_width` = 0",
+            "a finite number > 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_min_fibre_nodes_zero",
+        fragments: &["field `network.generate.min_fibre_nodes` = 0", "at least 1"],
+        names_scene: true,
+    },
+    Case {
+        file: "straight_fibres_empty",
+        fragments: &["field `network.straight.fibres` = []", "at least one fibre"],
+        names_scene: true,
+    },
+    Case {
+        file: "straight_start_infinite",
+        fragments: &[
+            "field `network.straight.fibres[0].start` = [inf, 0.0, 0.0]",
+            "three finite numbers",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "straight_shift_nan",
+        fragments: &[
+            "field `network.straight.fibres[0].shift` = NaN",
+            "a finite number",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "straight_fibre_too_short",
+        fragments: &[
+            "field `network.straight.fibres[0].end` = [0.5, 0.0, 0.0]",
+            "at least one spacing away from `start`",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "table_spacing_zero",
+        fragments: &["field `network.table.spacing` = 0", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "material_youngs_zero",
+        fragments: &["field `material.youngs_modulus` = 0", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "material_diameter_negative",
+        fragments: &["field `material.diameter` = -1.2", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "material_density_infinite",
+        fragments: &["field `material.density` = inf", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "material_horizon_negative",
+        fragments: &["field `material.horizon` = -3", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "material_floor_negative",
+        fragments: &[
+            "field `material.bond_length_floor` = -0.5",
+            "a finite number >= 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "breakage_without_bonds",
+        fragments: &[
+            "field `effects.breakage` = present",
+            "used together with [effects.bonds]",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "breakage_critical_strain_zero",
+        fragments: &[
+            "field `effects.breakage.critical_strain` = 0",
+            "a finite number > 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "contact_without_bonds",
+        fragments: &[
+            "field `effects.contact` = present",
+            "used together with [effects.bonds]",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "contact_strain_positive",
+        fragments: &["field `effects.contact.strain` = 0.1", "in [-0.99, 0]"],
+        names_scene: true,
+    },
+    Case {
+        file: "contact_strain_below_range",
+        fragments: &["field `effects.contact.strain` = -1.5", "in [-0.99, 0]"],
+        names_scene: true,
+    },
+    Case {
+        file: "contact_stiffness_negative",
+        fragments: &[
+            "field `effects.contact.stiffness` = -10",
+            "a finite number >= 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "vdw_alpha_zero",
+        fragments: &["field `effects.vdw.alpha` = 0", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "vdw_beta_negative",
+        fragments: &["field `effects.vdw.beta` = -1", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "vdw_a_zero",
+        fragments: &["field `effects.vdw.a` = 0", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "vdw_strength_negative",
+        fragments: &["field `effects.vdw.strength` = -100", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "vdw_skin_negative",
+        fragments: &["field `effects.vdw.skin` = -1", "a finite number >= 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "vdw_cutoff_negative",
+        fragments: &["field `effects.vdw.cutoff` = -3", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "vdw_cutoff_below_lj_zero",
+        fragments: &[
+            "field `effects.vdw.cutoff` = 1.2",
+            "above the LJ zero-force distance 1.234708 nm",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "crosslinks_without_bonds",
+        fragments: &[
+            "field `effects.crosslinks` = present",
+            "used together with [effects.bonds]",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "crosslinks_contact_distance_zero",
+        fragments: &[
+            "field `effects.crosslinks.contact_distance` = 0",
+            "a finite number > 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "crosslinks_fraction_above_one",
+        fragments: &["field `effects.crosslinks.fraction` = 1.5", "in [0, 1]"],
+        names_scene: true,
+    },
+    Case {
+        file: "crosslinks_mean_negative",
+        fragments: &[
+            "field `effects.crosslinks.critical_strain_mean` = -0.3",
+            "a finite number > 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "crosslinks_sd_negative",
+        fragments: &[
+            "field `effects.crosslinks.critical_strain_sd` = -0.1",
+            "a finite number >= 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "loading_grip_width_zero",
+        fragments: &["field `loading.grip_width` = 0", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "loading_velocity_negative",
+        fragments: &["field `loading.velocity` = -1", "a finite number >= 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "run_duration_zero",
+        fragments: &["field `run.duration` = 0", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "run_dt_negative",
+        fragments: &["field `run.dt` = -0.001", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "run_dt_above_duration",
+        fragments: &["field `run.dt` = 0.02", "at most `run.duration`"],
+        names_scene: true,
+    },
+    Case {
+        file: "run_dt_fraction_above_one",
+        fragments: &["field `run.dt_fraction` = 1.5", "in (0, 1]"],
+        names_scene: true,
+    },
+    Case {
+        file: "output_history_every_zero",
+        fragments: &["field `output.history_every` = 0", "a finite number > 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "output_vtk_every_negative",
+        fragments: &["field `output.vtk_every` = -1", "a finite number >= 0"],
+        names_scene: true,
+    },
+    Case {
+        file: "output_checkpoint_every_negative",
+        fragments: &[
+            "field `output.checkpoint_every` = -1",
+            "a finite number >= 0",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "output_vtk_times_beyond_duration",
+        fragments: &["field `output.vtk_times[1]` = 5", "in [0, 0.01]"],
+        names_scene: true,
+    },
+    Case {
+        file: "wrong_type_string_for_number",
+        fragments: &[
+            "line 4, column 11",
+            "invalid type: string \"1.0\", expected f64",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "wrong_type_number_for_table",
+        fragments: &[
+            "line 3",
+            "invalid type: integer `3`, expected struct Material",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "duplicate_key",
+        fragments: &[
+            "line 8",
+            "duplicate key `youngs_modulus` in table `material`",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "duplicate_section",
+        fragments: &["line 8", "duplicate key `material` in document root"],
+        names_scene: true,
+    },
+    Case {
+        file: "toml_syntax_error",
+        fragments: &[
+            "TOML parse error at line 6",
+            "invalid array",
+            "expected `]`",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "missing_version",
+        fragments: &["missing field `version`"],
+        names_scene: true,
+    },
+    Case {
+        file: "missing_network",
+        fragments: &["missing field `network`"],
+        names_scene: true,
+    },
+    Case {
+        file: "two_networks",
+        fragments: &["line 3", "wanted exactly 1 element, more than 1 element"],
+        names_scene: true,
+    },
+    Case {
+        file: "empty_file",
+        fragments: &["missing field `version`"],
+        names_scene: true,
+    },
+    Case {
+        file: "negative_seed",
+        fragments: &[
+            "line 3, column 8",
+            "invalid value: integer `-1`, expected u64",
+        ],
+        names_scene: true,
+    },
 ];
 
 fn root() -> &'static Path {
