@@ -128,6 +128,14 @@ const CASES: &[Case] = &[
         names_scene: true,
     },
     Case {
+        file: "generate_gamma_step_tiny",
+        fragments: &[
+            "field `network.generate.gamma_step` = 0.000",
+            "at least γ/10⁶ = 3e-7",
+        ],
+        names_scene: true,
+    },
+    Case {
         file: "generate_n_max_zero",
         fragments: &["field `network.generate.n_max` = 0", "at least 1"],
         names_scene: true,

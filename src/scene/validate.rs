@@ -216,6 +216,24 @@ fn validate_generate(c: &Checker, g: &Generate) -> Result<()> {
     c.positive(&format!("{f}.spacing"), g.spacing)?;
     c.non_negative(&format!("{f}.gamma"), g.gamma)?;
     c.positive(&format!("{f}.gamma_step"), g.gamma_step)?;
+    // A node at the far face retries with γ ← γ − b until γ reaches 0 (Algorithm 1), up to
+    // γ/b times; with b = 1e-300, γ − b rounds to γ and the generator never ends. Allow at
+    // most 10⁶ retries per node.
+    let gamma_max = g
+        .families
+        .iter()
+        .filter_map(|fam| fam.gamma)
+        .fold(g.gamma, f64::max);
+    if g.gamma_step < gamma_max * 1e-6 {
+        return Err(c.fail(
+            &format!("{f}.gamma_step"),
+            g.gamma_step,
+            &format!(
+                "at least γ/10⁶ = {:e} (γ = {gamma_max}: at most 10⁶ box retries per node)",
+                gamma_max * 1e-6
+            ),
+        ));
+    }
     if g.n_max < 1 {
         return Err(c.fail(&format!("{f}.n_max"), g.n_max, "at least 1"));
     }
