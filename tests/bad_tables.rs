@@ -70,6 +70,10 @@ const CASES: &[Case] = &[
         fragments: &["line 1", "no nodes after the header"],
     },
     Case {
+        file: "huge_coordinates",
+        fragments: &["the mean segment length is inf nm: coordinates too large to compute with"],
+    },
+    Case {
         file: "no_segment_no_spacing",
         fragments: &[
             "field `network.table.spacing` = absent",

@@ -102,6 +102,17 @@ pub fn parse(text: &str, path: &Path, spacing: Option<f64>) -> Result<Network> {
             allowed: "given when no fibre has two nodes".into(),
         })?,
     };
+    // Finite coordinates can still be too large to measure: |Δx|² overflows past ~1e154 nm
+    // and the node volume V = A Δ would be infinite.
+    if !net.spacing.is_finite() {
+        return Err(Error::Parse {
+            path: path.to_path_buf(),
+            message: format!(
+                "the mean segment length is {} nm: coordinates too large to compute with",
+                net.spacing
+            ),
+        });
+    }
     Ok(net)
 }
 
