@@ -167,10 +167,25 @@ fn progress(steps: u64, quiet: bool) -> indicatif::ProgressBar {
 
 /// Runs a scene to completion and writes its outputs into `opts.out`.
 pub fn run(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
-    super::with_threads(opts.threads, || run_in_pool(ls, opts))?
+    run_observed(ls, opts, &mut |_| {})
 }
 
-fn run_in_pool(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
+/// As [`run`], and calls `observer` with the simulation at every history row (t = 0
+/// included), for measurements a study adds without touching the engine (e.g. the lateral
+/// contraction of S5).
+pub fn run_observed(
+    ls: &LoadedScene,
+    opts: &RunOptions,
+    observer: &mut (dyn FnMut(&Simulation) + Send),
+) -> Result<Summary> {
+    super::with_threads(opts.threads, || run_in_pool(ls, opts, observer))?
+}
+
+fn run_in_pool(
+    ls: &LoadedScene,
+    opts: &RunOptions,
+    observer: &mut (dyn FnMut(&Simulation) + Send),
+) -> Result<Summary> {
     let model = Model::build(ls)?;
     let steps = model.derived.steps;
     let dt = model.derived.dt;
@@ -186,6 +201,7 @@ fn run_in_pool(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
     let mut sim = Simulation::new(model);
     let mut rows: Vec<HistoryRow> = Vec::new();
     let first = sim.sample();
+    observer(&sim);
     writer.row(&first);
     rows.push(first);
     if schedule.vtk(0, steps) {
@@ -214,6 +230,7 @@ fn run_in_pool(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
         let s = sim.state.step;
         if schedule.history(s, steps) {
             let row = sim.sample();
+            observer(&sim);
             writer.row(&row);
             rows.push(row);
             bar.set_position(s);
