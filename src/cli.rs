@@ -56,6 +56,27 @@ pub enum Command {
     },
     /// Validate a scene and print its derived quantities without running it.
     Check { scene: PathBuf },
+    /// Run one of the paper's studies (or all) and write its histories, figures, VTK frames
+    /// and a page comparing the paper's finding with perinet's.
+    Study {
+        name: crate::studies::StudyName,
+        /// Output folder (default: out/study-NAME).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The reduced version (l = 80 nm, times scaled), as the tests run it.
+        #[arg(long)]
+        quick: bool,
+        /// Worker threads per run (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// For `all`: where to write the page that collects every study
+        /// (default OUT/README.md).
+        #[arg(long)]
+        index: Option<PathBuf>,
+        /// For `all`: run nothing, only collect the pages already written under OUT.
+        #[arg(long)]
+        collect: bool,
+    },
     /// Time the force kernels on a scene (default: the built-in S2 network).
     Bench {
         scene: Option<PathBuf>,
@@ -126,6 +147,43 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Generate { scene, out } => generate(&scene, &out),
         Command::Forces { scene, out, strain } => forces(&scene, &out, strain),
         Command::Check { scene } => check(&scene),
+        Command::Study {
+            name,
+            out,
+            quick,
+            threads,
+            index,
+            collect,
+        } => {
+            let out = out.unwrap_or_else(|| PathBuf::from(format!("out/study-{}", name.as_str())));
+            let outcomes = crate::studies::run_study(
+                name,
+                &crate::studies::StudyOptions {
+                    out: out.clone(),
+                    quick,
+                    threads,
+                    index,
+                    collect,
+                    verbose: true,
+                },
+            )?;
+            for o in outcomes {
+                println!(
+                    "{}: {} runs ({} reused), run time {}, wrote {}/{}/README.md",
+                    o.study,
+                    o.runs,
+                    o.reused_runs,
+                    crate::studies::human_time(o.run_wall_s),
+                    out.display(),
+                    if name == crate::studies::StudyName::All {
+                        o.study.as_str()
+                    } else {
+                        "."
+                    }
+                );
+            }
+            Ok(())
+        }
         Command::Bench {
             scene,
             steps,

@@ -16,5 +16,6 @@ pub mod model;
 pub mod neighbours;
 pub mod network;
 pub mod scene;
+pub mod studies;
 
 pub use error::{Error, Result};
