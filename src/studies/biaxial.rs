@@ -197,6 +197,23 @@ pub fn s2(ctx: &mut Ctx) -> Result<Report> {
         .iter()
         .map(|t| format!("{:.1}", paper_t(ctx.quick, *t)))
         .collect();
+    let snap_panels: Vec<(String, &std::path::Path, f64)> = [0.0, 17.0, 45.0, 62.0, 90.0]
+        .iter()
+        .map(|&t| {
+            (
+                "vdW on".to_string(),
+                main.dir.as_path(),
+                paper_t(ctx.quick, t),
+            )
+        })
+        .collect();
+    let snaps_md = super::snapshot_figure(
+        &ctx.dir,
+        &snap_panels,
+        3,
+        &format!("S2: biaxial, vdW on, l = {lm} nm (paper Fig. 5)"),
+        "s2_snapshots",
+    );
     let page = format!(
         "The RVE network (paper §4.1: 100 fibres grown in [−300, 300]² × [−2.5, 2.5] nm, \
          γ = 0.15, rotated, cut to [−l, l]²), stretched biaxially at v0 = 1 nm/ns on all four \
@@ -209,7 +226,7 @@ pub fn s2(ctx: &mut Ctx) -> Result<Report> {
          | x-cut vs y-cut response | very close at l = 200 | peak differs by {}, work by {} |\n\
          | force at {t_end:.0} ns / peak | < 20 % | {} |\n\n\
          {}\n\
-         ![force](s2_force.png)\n\n![work](s2_work.png)\n\n![l sweep](s2_lsweep.png)\n",
+         ![force](s2_force.png)\n\n![work](s2_work.png)\n\n![l sweep](s2_lsweep.png)\n\n{snaps_md}",
         main.summary_f64(&["derived", "vdw_strength_number"]),
         ls.iter()
             .map(|l| l.to_string())
@@ -401,6 +418,24 @@ pub fn s4(ctx: &mut Ctx) -> Result<Report> {
         &ctx.dir,
         "s4_work",
     )?;
+    let mut snap_panels: Vec<(String, &std::path::Path, f64)> = Vec::new();
+    // The vdW run is S2's (its frames are at 0, 17, 45, 62, 90 ns); the run without vdW has
+    // the paper's Fig. 7 times 6, 17, 45 ns.
+    for (label, r, times) in [
+        ("vdW on", &on, [0.0, 17.0, 45.0]),
+        ("vdW off", &off, [6.0, 17.0, 45.0]),
+    ] {
+        for t in times {
+            snap_panels.push((label.to_string(), r.dir.as_path(), paper_t(ctx.quick, t)));
+        }
+    }
+    let snaps_md = super::snapshot_figure(
+        &ctx.dir,
+        &snap_panels,
+        3,
+        &format!("S4: biaxial with and without vdW, l = {l} nm (paper Figs. 5, 7)"),
+        "s4_snapshots",
+    );
     let ft = |t: Option<f64>| t.map_or("not within the run".into(), |t| format!("{t:.1} ns"));
     let rows = vec![
         vec![
@@ -450,7 +485,7 @@ pub fn s4(ctx: &mut Ctx) -> Result<Report> {
          | cellular damage | only with vdW | see the VTK frames (`damage` field) |\n\n\
          {}\n\
          **Finding.** {verdict}.\n\n\
-         ![force](s4_force.png)\n\n![work](s4_work.png)\n",
+         ![force](s4_force.png)\n\n![work](s4_work.png)\n\n{snaps_md}",
         table(&["", "vdW on", "vdW off", "on/off"], &rows),
     );
     Ok(Report {

@@ -16,6 +16,7 @@ pub mod s1;
 pub mod s5;
 pub mod s6;
 pub mod scenes;
+pub mod snapshots;
 pub mod stats;
 
 use crate::error::{Error, Result};
@@ -108,6 +109,48 @@ impl Ctx {
         self.runs += 1;
         self.reused += r.reused as usize;
         Ok(r)
+    }
+}
+
+/// Where a run's VTK frames are: its folder, or the folder of the run it was copied from.
+pub fn frames_dir(run_dir: &Path) -> PathBuf {
+    if run_dir.join("run.pvd").exists() {
+        return run_dir.to_path_buf();
+    }
+    let note = std::fs::read_to_string(run_dir.join("reused_from.txt")).unwrap_or_default();
+    match (note.find("ran in "), note.find("; its")) {
+        (Some(a), Some(b)) if b > a + 7 => PathBuf::from(&note[a + 7..b]),
+        _ => run_dir.to_path_buf(),
+    }
+}
+
+/// Renders snapshot panels (label, run folder, time) into `stem.png` and returns the
+/// markdown that shows it, or a note saying why there is none.
+pub fn snapshot_figure(
+    dir: &Path,
+    panels: &[(String, &Path, f64)],
+    cols: usize,
+    title: &str,
+    stem: &str,
+) -> String {
+    let mut frames = Vec::new();
+    for (label, run, t) in panels {
+        match snapshots::frames_at(&frames_dir(run), &[*t]) {
+            Ok(mut f) if !f.is_empty() => {
+                let f = f.remove(0);
+                frames.push((format!("{label}, t = {:.1} ns", f.time), f));
+            }
+            Ok(_) => return format!("*(no VTK frame near {t} ns in {})*\n", run.display()),
+            Err(e) => return format!("*(snapshots unavailable: {e})*\n"),
+        }
+    }
+    let refs: Vec<(String, &snapshots::Frame)> =
+        frames.iter().map(|(l, f)| (l.clone(), f)).collect();
+    match snapshots::render(&refs, cols, title, dir, stem) {
+        Ok(()) => format!(
+            "![{title}]({stem}.png)\n\n*Top view of every node, coloured by damage (blue intact, red ≥ half of its bonds broken).*\n"
+        ),
+        Err(e) => format!("*(snapshots unavailable: {e})*\n"),
     }
 }
 

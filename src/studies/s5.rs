@@ -107,6 +107,19 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
                 "peak_pN": p, "work_end_zJ": r.history.last("work_zJ") }),
         );
     }
+    let mut snap_panels: Vec<(String, &std::path::Path, f64)> = Vec::new();
+    for (i, r) in runs.iter().enumerate() {
+        for &t in &times {
+            snap_panels.push((labels[i].to_string(), r.dir.as_path(), t));
+        }
+    }
+    let snaps_md = super::snapshot_figure(
+        &ctx.dir,
+        &snap_panels,
+        4,
+        "S5: uniaxial v0 = 3 nm/ns, with and without vdW (paper Fig. 9)",
+        "s5_snapshots",
+    );
     let on = res["vdw"]["lateral_strain"][3].as_f64().unwrap_or(f64::NAN);
     let off = res["novdw"]["lateral_strain"][3]
         .as_f64()
@@ -143,7 +156,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
          | lateral contraction with vdW | visible Poisson-type contraction | {} at {:.0} ns |\n\
          | without vdW | none | {} at {:.0} ns |\n\n\
          {}\n**Finding.** {verdict}.\n\n\
-         ![lateral](s5_lateral.png)\n\n![median](s5_median_y.png)\n\n![force](s5_force.png)\n",
+         ![lateral](s5_lateral.png)\n\n![median](s5_median_y.png)\n\n![force](s5_force.png)\n\n{snaps_md}",
         pct(on),
         times[3],
         pct(off),

@@ -280,6 +280,23 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
             ]);
         }
     }
+    let t14 = 14.0 * scenes::time_scale(l);
+    let mut snap_panels: Vec<(String, &std::path::Path, f64)> = Vec::new();
+    for (label, runs) in [("vdW on", &on_runs[0]), ("vdW off", &off_runs[0])] {
+        for (c, r) in ["A", "B", "C"].iter().zip(runs.iter()) {
+            snap_panels.push((format!("{c}, {label}"), r.dir.as_path(), t14));
+        }
+    }
+    let snaps_md = super::snapshot_figure(
+        &ctx.dir,
+        &snap_panels,
+        3,
+        &format!(
+            "S6: cases A, B, C at 25 % strain, seed {} (paper Figs. 10, 12)",
+            seeds[0]
+        ),
+        "s6_snapshots",
+    );
     let n = seeds.len();
     let ord_rows = [
         vec![
@@ -348,7 +365,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
          | ordering | paper | vdW on: seeds | vdW on: ratio | vdW off: seeds | vdW off: ratio |\n|---|---|---|---|---|---|\n{}\n\n\
          {}\n\
          ![with vdW](s6_force_vdw.png)\n\n![without vdW](s6_force_novdw.png)\n\n\
-         ![peak](s6_peak.png)\n\n![work](s6_work.png)\n",
+         ![peak](s6_peak.png)\n\n![work](s6_work.png)\n\n{snaps_md}",
         seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", "),
         100.0 * TOOTH,
         ord_rows.iter().map(|r| format!("| {} |", r.join(" | "))).collect::<Vec<_>>().join("\n"),
