@@ -76,6 +76,9 @@ pub enum Command {
         /// For `all`: run nothing, only collect the pages already written under OUT.
         #[arg(long)]
         collect: bool,
+        /// Network seeds 1..=N of S3, S6 and the map (default 10, 5, 2; quick 3, 2, 1).
+        #[arg(long)]
+        seeds: Option<usize>,
     },
     /// Time the force kernels on a scene (default: the built-in S2 network).
     Bench {
@@ -154,6 +157,7 @@ pub fn run(cli: Cli) -> Result<()> {
             threads,
             index,
             collect,
+            seeds,
         } => {
             let out = out.unwrap_or_else(|| PathBuf::from(format!("out/study-{}", name.as_str())));
             let outcomes = crate::studies::run_study(
@@ -164,6 +168,7 @@ pub fn run(cli: Cli) -> Result<()> {
                     threads,
                     index,
                     collect,
+                    seeds,
                     verbose: true,
                 },
             )?;

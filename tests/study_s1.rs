@@ -13,6 +13,7 @@ fn quick(out: &std::path::Path) -> serde_json::Value {
             threads: 1,
             index: None,
             collect: false,
+            seeds: None,
             verbose: false,
         },
     )

@@ -26,6 +26,7 @@ fn crosslink_spread_breaks_sacrificial_bonds_but_moves_the_peak_little() {
             threads: 0,
             index: None,
             collect: false,
+            seeds: None,
             verbose: false,
         },
     )

@@ -258,11 +258,7 @@ pub fn s2(ctx: &mut Ctx) -> Result<Report> {
 }
 
 pub fn s3(ctx: &mut Ctx) -> Result<Report> {
-    let seeds: Vec<u64> = if ctx.quick {
-        (1..=3).collect()
-    } else {
-        (1..=10).collect()
-    };
+    let seeds = ctx.seed_list(3, 10);
     let l = main_l(ctx.quick);
     let (t45, t90) = (paper_t(ctx.quick, 45.0), paper_t(ctx.quick, 90.0));
     let mut runs = Vec::new();

@@ -69,10 +69,10 @@ impl Grid {
         } else {
             Grid {
                 l: 100.0,
-                seeds: vec![1, 2, 3],
+                seeds: vec![1, 2],
                 strengths: vec![0.1, 1.0, 10.0, 30.0, 100.0],
                 sds: vec![0.1, 0.5, 0.9],
-                variant_strengths: vec![1.0, 10.0],
+                variant_strengths: vec![10.0],
             }
         }
     }
@@ -106,7 +106,10 @@ fn label(s: Option<f64>) -> String {
 }
 
 pub fn run(ctx: &mut Ctx) -> Result<Report> {
-    let g = Grid::for_mode(ctx.quick);
+    let mut g = Grid::for_mode(ctx.quick);
+    if ctx.seeds.is_some() {
+        g.seeds = ctx.seed_list(1, 2);
+    }
     let levels: Vec<Option<f64>> = std::iter::once(None)
         .chain(g.strengths.iter().map(|&s| Some(s)))
         .collect();
@@ -147,7 +150,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
     // Variants of the biaxial toughening, at a few strengths: the paper's literal rule (vdW
     // also between crosslinked nodes), a longer cut-off, and half the loading rate (with its
     // own no-vdW reference).
-    let vseeds: Vec<u64> = g.seeds.iter().copied().take(2).collect();
+    let vseeds: Vec<u64> = g.seeds.iter().copied().take(1).collect();
     let mut variant_rows = Vec::new();
     let mut variant_json = Vec::new();
     for (vname, desc) in VARIANTS {

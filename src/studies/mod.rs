@@ -72,6 +72,8 @@ pub struct StudyOptions {
     pub index: Option<PathBuf>,
     /// For `all`: run nothing, only collect the pages of the studies already in `out`.
     pub collect: bool,
+    /// Number of network seeds of S3, S6 and the map (None: the study's default).
+    pub seeds: Option<usize>,
     pub verbose: bool,
 }
 
@@ -95,6 +97,8 @@ pub struct Outcome {
 pub struct Ctx {
     pub dir: PathBuf,
     pub quick: bool,
+    /// Seeds 1..=n of the seeded studies, when given on the command line.
+    pub seeds: Option<usize>,
     pub runner: run::Runner,
     pub run_wall_s: f64,
     pub runs: usize,
@@ -102,6 +106,15 @@ pub struct Ctx {
 }
 
 impl Ctx {
+    /// Seeds 1..=n: n from the command line, else `quick` or `full` by mode.
+    pub fn seed_list(&self, quick: usize, full: usize) -> Vec<u64> {
+        let n = self
+            .seeds
+            .unwrap_or(if self.quick { quick } else { full })
+            .max(1);
+        (1..=n as u64).collect()
+    }
+
     /// Runs one scene into `dir/sub`.
     pub fn run(&mut self, scene: &crate::scene::Scene, sub: &str) -> Result<run::RunResult> {
         let r = self.runner.run(scene, &self.dir.join(sub), sub)?;
@@ -171,6 +184,7 @@ pub fn run_study(name: StudyName, opts: &StudyOptions) -> Result<Vec<Outcome>> {
     let mut ctx = Ctx {
         dir: opts.out.clone(),
         quick: opts.quick,
+        seeds: opts.seeds,
         runner: run::Runner {
             threads: opts.threads,
             verbose: opts.verbose,

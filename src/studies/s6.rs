@@ -168,11 +168,7 @@ fn ratio_cell(s: &Spread) -> String {
 }
 
 pub fn run(ctx: &mut Ctx) -> Result<Report> {
-    let seeds: Vec<u64> = if ctx.quick {
-        vec![1, 2]
-    } else {
-        (1..=5).collect()
-    };
+    let seeds = ctx.seed_list(2, 5);
     let l = if ctx.quick { QUICK_L } else { scenes::PAPER_L };
     let (on, on_runs) = run_abc(ctx, &seeds, Some(1.0), l)?;
     let (off, off_runs) = run_abc(ctx, &seeds, None, l)?;
