@@ -261,7 +261,7 @@ fn run_all(opts: &StudyOptions) -> Result<Vec<Outcome>> {
     for s in StudyName::EACH {
         let dir = opts.out.join(s.as_str());
         if opts.collect {
-            if let Some(o) = read_outcome(&dir, s)? {
+            if let Some(o) = read_outcome(&dir, s.as_str())? {
                 out.push(o);
             }
             continue;
@@ -272,6 +272,22 @@ fn run_all(opts: &StudyOptions) -> Result<Vec<Outcome>> {
         };
         out.extend(run_study(s, &o)?);
     }
+    // Extra study folders (e.g. a reduced S3 with more seeds) are collected after the seven.
+    let mut extra: Vec<PathBuf> = std::fs::read_dir(&opts.out)
+        .map(|rd| rd.flatten().map(|e| e.path()).collect())
+        .unwrap_or_default();
+    extra.sort();
+    for dir in extra {
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if dir.is_dir() && !StudyName::EACH.iter().any(|s| s.as_str() == name) {
+            if let Some(o) = read_outcome(&dir, &name)? {
+                out.push(o);
+            }
+        }
+    }
     let index = opts
         .index
         .clone()
@@ -281,7 +297,7 @@ fn run_all(opts: &StudyOptions) -> Result<Vec<Outcome>> {
 }
 
 /// The outcome of a study that already ran into `dir`, from its files (None if absent).
-fn read_outcome(dir: &Path, name: StudyName) -> Result<Option<Outcome>> {
+fn read_outcome(dir: &Path, name: &str) -> Result<Option<Outcome>> {
     let read = |f: &str| -> Result<Option<serde_json::Value>> {
         let p = dir.join(f);
         match std::fs::read_to_string(&p) {
@@ -306,7 +322,7 @@ fn read_outcome(dir: &Path, name: StudyName) -> Result<Option<Outcome>> {
         .trim()
         .to_string();
     Ok(Some(Outcome {
-        study: name.as_str().into(),
+        study: name.into(),
         title,
         quick: t["quick"].as_bool().unwrap_or(false),
         wall_s: t["wall_s"].as_f64().unwrap_or(f64::NAN),
