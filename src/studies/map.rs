@@ -136,16 +136,30 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
     }
     // Biaxial toughening: work with vdW at each strength over work without, per seed.
     let mut bi: Vec<Vec<f64>> = Vec::new();
+    let mut share: Vec<f64> = Vec::new();
     for &lv in &levels {
         let mut w = Vec::new();
+        let mut sh: f64 = 0.0;
         for &seed in &g.seeds {
             let r = ctx.run(
                 &biaxial(seed, lv, g.l),
                 &format!("bi_{}_seed{seed}", label(lv)),
             )?;
             w.push(r.history.last("work_zJ"));
+            // Largest |vdW part| of F_x up to the peak, over the peak.
+            let (p, tp) = r.peak_x();
+            let h = &r.history;
+            let m = h
+                .time()
+                .iter()
+                .zip(h.col("force_x_vdw_pN"))
+                .filter(|(t, _)| **t <= tp)
+                .map(|(_, f)| f.abs())
+                .fold(0.0, f64::max);
+            sh = sh.max(m / p);
         }
         bi.push(w);
+        share.push(sh);
     }
     // Variants of the biaxial toughening, at a few strengths: the paper's literal rule (vdW
     // also between crosslinked nodes), a longer cut-off, and half the loading rate (with its
@@ -343,6 +357,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
                     0.0
                 }
             ),
+            super::pct(share[k]),
         ]);
     }
     let toughened: Vec<String> = tough
@@ -383,7 +398,8 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
                 "peak A (pN)",
                 "work A (zJ)",
                 "seeds with A < B < C",
-                "biaxial W / W(no vdW)"
+                "biaxial W / W(no vdW)",
+                "vdW share of biaxial F_x up to the peak"
             ],
             &rows
         ),
@@ -399,7 +415,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
         results: serde_json::json!({
             "l": g.l, "seeds": g.seeds, "strengths": g.strengths, "sds": g.sds,
             "numbers": numbers, "uniaxial": uni, "biaxial_work": bi, "toughening": tough,
-            "heat_peak": heat_peak, "heat_work": heat_work, "variants": variant_json,
+            "heat_peak": heat_peak, "heat_work": heat_work, "variants": variant_json, "vdw_share_biaxial": share,
         }),
     })
 }
