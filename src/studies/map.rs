@@ -326,6 +326,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
             series,
             log_x: true,
             hlines: vec![1.0],
+            legend_lower_left: true,
             ..Default::default()
         },
         &ctx.dir,

@@ -89,6 +89,8 @@ pub struct Figure {
     pub y_range: Option<(f64, f64)>,
     /// Horizontal reference lines (e.g. ratio 1).
     pub hlines: Vec<f64>,
+    /// Legend in the lower left instead of the upper right.
+    pub legend_lower_left: bool,
 }
 
 fn err(e: impl std::fmt::Display) -> Error {
@@ -143,12 +145,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
     let log_x = fig.log_x;
     let xfmt = move |v: &f64| {
         if log_x {
-            let x = 10f64.powf(*v);
-            if !(0.01..100.0).contains(&x) {
-                format!("{x:.0e}")
-            } else {
-                format!("{}", (x * 1000.0).round() / 1000.0)
-            }
+            format!("{:.1e}", 10f64.powf(*v))
         } else {
             format!("{}", (v * 1000.0).round() / 1000.0)
         }
@@ -220,7 +217,11 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
     if any_label {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(if fig.legend_lower_left {
+                SeriesLabelPosition::LowerLeft
+            } else {
+                SeriesLabelPosition::UpperRight
+            })
             .label_font(("sans-serif", 15))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
