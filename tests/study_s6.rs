@@ -1,12 +1,12 @@
 //! Reduced S6: cases A, B, C with and without vdW (strength 1) on the l = 80 nm network,
 //! seeds 1 and 2, through `perinet::studies` (the `--quick` version of `perinet study s6`).
 //!
-//! What perinet finds at this size (and, in docs/results.md, at full size and on the map):
-//! the crosslink map and spread change the peak force by a few per cent, inside the
-//! seed-to-seed scatter, with vdW and without; the paper's A < B < C is not a robust
-//! ordering here. What is robust, and asserted: B and C have the same crosslink bonds
-//! (the same map), A has more, and C's wide spread breaks far more crosslinks than B's
-//! (its sacrificial bonds do break).
+//! What perinet finds at this size: the crosslink map and spread change the peak force by a
+//! few per cent, inside the seed-to-seed scatter, with vdW and without, and never raise it
+//! on average. At full size (l = 200, 5 seeds, docs/results.md) the same direction is
+//! clear: A > B > C in 5/5 seeds with and without vdW, the reverse of the paper's A < B < C.
+//! Also asserted: B and C have the same crosslink bonds (the same map), A has more, and C's
+//! wide spread breaks far more crosslinks than B's (its sacrificial bonds do break).
 
 use perinet::studies::{run_study, StudyName, StudyOptions};
 
@@ -49,6 +49,13 @@ fn crosslink_spread_breaks_sacrificial_bonds_but_moves_the_peak_little() {
                 broken(1),
                 broken(2)
             );
+        }
+    }
+    // Sacrificial crosslinks do not strengthen the network: the mean ratios stay below 1.05.
+    for set in ["orderings_on", "orderings_off"] {
+        for q in ["peak_b_over_a", "peak_c_over_b"] {
+            let m = r[set][q]["mean"].as_f64().unwrap();
+            assert!(m < 1.05, "{set} {q} = {m}");
         }
     }
     for seed in [1, 2] {

@@ -350,6 +350,46 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
             String::new(),
         ],
     ];
+    let order = |o: &Orderings| -> String {
+        let n = o.seeds;
+        let a_gt_b = n - o.peak_a_lt_b;
+        let b_gt_c = n - o.peak_b_lt_c;
+        format!(
+            "peak A > B in {a_gt_b}/{n} seeds (B/A = {:.3} ± {:.3}), B > C in {b_gt_c}/{n} \
+             (C/B = {:.3} ± {:.3}), A < B < C in {}/{n}",
+            o.peak_b_over_a.mean,
+            o.peak_b_over_a.sd,
+            o.peak_c_over_b.mean,
+            o.peak_c_over_b.sd,
+            o.peak_a_lt_b_lt_c
+        )
+    };
+    let finding = format!(
+        "**Finding.** With vdW: {}. Without vdW: {}. Mean saw-tooth peaks per run (10 % \
+         hysteresis): A {:.1}, B {:.1}, C {:.1} with vdW. Broken crosslinks C / B: {:.0} / {:.0} \
+         with vdW: C's sacrificial crosslinks do break (a draw below zero gives s_c = 0), but \
+         at this vdW strength nothing re-adheres the freed fibres (adhesion is 0.8 % of the \
+         fracture energy per length, see S4), so the network does not rearrange into a second \
+         load peak; fewer crosslinks (30 %) means fewer load paths, a softer response after a \
+         few ns and a lower peak.",
+        order(&o_on),
+        order(&o_off),
+        o_on.teeth_a.mean,
+        o_on.teeth_b.mean,
+        o_on.teeth_c.mean,
+        Spread::of(
+            &on.iter()
+                .map(|m| m[2].broken_crosslinks)
+                .collect::<Vec<_>>()
+        )
+        .mean,
+        Spread::of(
+            &on.iter()
+                .map(|m| m[1].broken_crosslinks)
+                .collect::<Vec<_>>()
+        )
+        .mean,
+    );
     let page = format!(
         "Uniaxial stretch at v0 = 3 nm/ns of the RVE network (l = {l} nm) for seeds {}, \
          cases A, B, C (`scenes/s6_case_{{a,b,c}}.toml`), with vdW at strength 1 and without. \
@@ -359,7 +399,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
          average with a rise and a fall of at least {:.0} % of the peak around them \
          (docs/physics-studies.md). Ratios are per seed, then mean ± sd over seeds.\n\n\
          | ordering | paper | vdW on: seeds | vdW on: ratio | vdW off: seeds | vdW off: ratio |\n|---|---|---|---|---|---|\n{}\n\n\
-         {}\n\
+         {}\n{finding}\n\n\
          ![with vdW](s6_force_vdw.png)\n\n![without vdW](s6_force_novdw.png)\n\n\
          ![peak](s6_peak.png)\n\n![work](s6_work.png)\n\n{snaps_md}",
         seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", "),
