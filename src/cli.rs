@@ -79,6 +79,9 @@ pub enum Command {
         /// Network seeds 1..=N of S3, S6 and the map (default 10, 5, 2; quick 3, 2, 1).
         #[arg(long)]
         seeds: Option<usize>,
+        /// Half-widths l (nm) of S2's sweep, e.g. 100,150,200 (default 100,150,200,250).
+        #[arg(long, value_delimiter = ',')]
+        sizes: Option<Vec<f64>>,
     },
     /// Time the force kernels on a scene (default: the built-in S2 network).
     Bench {
@@ -158,6 +161,7 @@ pub fn run(cli: Cli) -> Result<()> {
             index,
             collect,
             seeds,
+            sizes,
         } => {
             let out = out.unwrap_or_else(|| PathBuf::from(format!("out/study-{}", name.as_str())));
             let outcomes = crate::studies::run_study(
@@ -169,6 +173,7 @@ pub fn run(cli: Cli) -> Result<()> {
                     index,
                     collect,
                     seeds,
+                    sizes,
                     verbose: true,
                 },
             )?;

@@ -14,6 +14,7 @@ fn quick(out: &std::path::Path) -> serde_json::Value {
             index: None,
             collect: false,
             seeds: None,
+            sizes: None,
             verbose: false,
         },
     )

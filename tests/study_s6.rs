@@ -27,6 +27,7 @@ fn crosslink_spread_breaks_sacrificial_bonds_but_moves_the_peak_little() {
             index: None,
             collect: false,
             seeds: None,
+            sizes: None,
             verbose: false,
         },
     )

@@ -102,11 +102,17 @@ fn failure_time(r: &RunResult, frac: f64) -> Option<f64> {
 }
 
 pub fn s2(ctx: &mut Ctx) -> Result<Report> {
-    let ls: Vec<f64> = if ctx.quick {
-        vec![50.0, 65.0, 80.0]
-    } else {
-        vec![100.0, 150.0, 200.0, 250.0]
-    };
+    let mut ls: Vec<f64> = ctx.sizes.clone().unwrap_or_else(|| {
+        if ctx.quick {
+            vec![50.0, 65.0, 80.0]
+        } else {
+            vec![100.0, 150.0, 200.0, 250.0]
+        }
+    });
+    if !ls.contains(&main_l(ctx.quick)) {
+        ls.push(main_l(ctx.quick));
+    }
+    ls.sort_by(|a, b| a.total_cmp(b));
     let mut runs = Vec::new();
     for &l in &ls {
         runs.push((l, ctx.run(&scene(l, 1, true), &format!("l{l}"))?));

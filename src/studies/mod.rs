@@ -74,6 +74,8 @@ pub struct StudyOptions {
     pub collect: bool,
     /// Number of network seeds of S3, S6 and the map (None: the study's default).
     pub seeds: Option<usize>,
+    /// Half-widths l of S2's sweep (None: 100, 150, 200, 250; quick 50, 65, 80).
+    pub sizes: Option<Vec<f64>>,
     pub verbose: bool,
 }
 
@@ -99,6 +101,8 @@ pub struct Ctx {
     pub quick: bool,
     /// Seeds 1..=n of the seeded studies, when given on the command line.
     pub seeds: Option<usize>,
+    /// S2's sweep, when given on the command line.
+    pub sizes: Option<Vec<f64>>,
     pub runner: run::Runner,
     pub run_wall_s: f64,
     pub runs: usize,
@@ -185,6 +189,7 @@ pub fn run_study(name: StudyName, opts: &StudyOptions) -> Result<Vec<Outcome>> {
         dir: opts.out.clone(),
         quick: opts.quick,
         seeds: opts.seeds,
+        sizes: opts.sizes.clone(),
         runner: run::Runner {
             threads: opts.threads,
             verbose: opts.verbose,
