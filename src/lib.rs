@@ -6,7 +6,6 @@
 //! Verlet, [`measure`] records forces across cut planes, energies and work, and [`io`] writes
 //! CSV, VTK and JSON.
 
-pub mod accuracy;
 pub mod cli;
 pub mod effects;
 pub mod error;
@@ -17,5 +16,6 @@ pub mod model;
 pub mod neighbours;
 pub mod network;
 pub mod scene;
+pub mod studies;
 
 pub use error::{Error, Result};

@@ -2,7 +2,7 @@
 //! and shows what must hold whatever the numbers: the Verlet skin changes cost only (results
 //! bit-identical, since pairs beyond the cut-off add exact zeros), and every error is finite.
 
-use perinet::accuracy;
+use perinet::studies::accuracy;
 
 #[test]
 fn quick_accuracy_study() {

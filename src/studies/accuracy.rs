@@ -333,12 +333,54 @@ pub fn two_fibre_sweep(quick: bool) -> Vec<(f64, f64, f64, f64)> {
         .collect()
 }
 
+/// The study as `perinet study accuracy`: runs the sweeps, plots error against wall time
+/// (the Pareto view), writes the page into the study folder, and returns it.
+pub fn report(ctx: &mut super::Ctx) -> Result<super::Report> {
+    use super::plot::{save, Figure, Series};
+    let points = run(&ctx.dir, ctx.quick)?;
+    let two = two_fibre_sweep(ctx.quick);
+    ctx.runs += points.len();
+    ctx.run_wall_s += points.iter().map(|p| p.wall_s).sum::<f64>();
+    let mut knobs: Vec<String> = Vec::new();
+    for p in &points {
+        if !knobs.contains(&p.knob) {
+            knobs.push(p.knob.clone());
+        }
+    }
+    // Errors of 0 (the references, and the skin: bit-identical) sit at the floor 1e-16.
+    let floor = |e: f64| e.max(1e-16).log10();
+    let mut fig = Figure {
+        title: "Accuracy versus cost: worse of peak-force and work error".into(),
+        x_label: "wall time of the run (s)".into(),
+        y_label: "log10 relative error (1e-16 = exact)".into(),
+        log_x: true,
+        ..Default::default()
+    };
+    for (c, k) in knobs.iter().enumerate() {
+        let pts = points
+            .iter()
+            .filter(|p| &p.knob == k)
+            .map(|p| (p.wall_s, floor(p.peak_error.max(p.work_error))))
+            .collect();
+        fig.series.push(Series {
+            mark: super::plot::Mark::Points,
+            ..Series::points(k.clone(), pts, c)
+        });
+    }
+    save(&fig, &ctx.dir, "pareto")?;
+    let page = page(&points, &two, Some("pareto.svg"));
+    Ok(super::Report {
+        title: "Accuracy versus cost".into(),
+        page,
+        results: serde_json::json!({ "points": points, "two_fibre": two }),
+    })
+}
+
 /// The markdown page: one table per knob, the two-fibre table and the recommendations
 /// derived from the numbers (cheapest setting within 2 % of the reference on both peak force
 /// and work).
 pub fn page(points: &[Point], two: &[(f64, f64, f64, f64)], figure: Option<&str>) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# Accuracy versus cost\n");
     let _ = writeln!(
         s,
         "Regenerate: `perinet study accuracy --out docs/accuracy` (this page is written to \
