@@ -8,7 +8,7 @@
 
 use crate::error::{Error, Result};
 use crate::integrate::Simulation;
-use crate::io::{atomic, table};
+use crate::io::atomic;
 use crate::model::Model;
 use crate::network::Network;
 use crate::scene::LoadedScene;
@@ -194,9 +194,9 @@ pub fn run(out: &Path, quick: bool) -> Result<Vec<Point>> {
         let mut rows = Vec::new();
         for (value, k) in settings {
             let net = resampled(&base, k.spacing);
-            let csv = out.join(format!("network_{}.csv", k.spacing));
-            atomic::write(&csv, table::to_csv(&net).as_bytes())?;
-            let text = scene_text(&csv, &k, duration, grip);
+            // The network is handed to the model directly; the scene names a table only
+            // because a scene needs a network section.
+            let text = scene_text(Path::new("resampled-network.csv"), &k, duration, grip);
             let (nodes, steps, peak, work, wall) = measure(&text, net)?;
             rows.push((value, nodes, steps, peak, work, wall));
         }
