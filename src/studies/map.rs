@@ -368,6 +368,46 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
         .filter(|(_, s)| s.mean > 1.1)
         .map(|(k, _)| col_name(k))
         .collect();
+    // Counts over every (strength level, seed) of the ordering A < B < C, and the range of
+    // the toughening ratio over the vdW levels.
+    let (mut abc_cells, mut cells) = (0usize, 0usize);
+    if let (Some(b), Some(c)) = (ib, ic) {
+        for per_seed in &uni {
+            for r in per_seed {
+                cells += 1;
+                abc_cells += (r[0].peak_pN < r[b].peak_pN && r[b].peak_pN < r[c].peak_pN) as usize;
+            }
+        }
+    }
+    let t_lo = tough
+        .iter()
+        .skip(1)
+        .map(|s| s.mean)
+        .fold(f64::INFINITY, f64::min);
+    let t_hi = tough
+        .iter()
+        .skip(1)
+        .map(|s| s.mean)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let summary = format!(
+        "**Where the findings appear.** Toughening by vdW (biaxial work ratio > 1.1): at \
+         strength numbers {}; over the sweep the ratio runs from {t_hi:.3} to {t_lo:.3}. The \
+         paper's A < B < C (peak force) holds in {abc_cells} of {cells} (strength, seed) \
+         cells, with and without vdW. **Mechanism.** vdW carries a negligible share of the \
+         load at the SPEC strength (0.1 % of the peak cut force at 0.008) and cannot hold \
+         fibres together against the fibres' own fracture energy; as it grows it takes a \
+         larger share of the cut force (last column) and pre-loads the network: attraction \
+         and the capped repulsive core at crossings strain bonds that then break earlier, so \
+         the work falls. The paper's literal rule (LJ also between crosslinked nodes, which \
+         sit closer than the 1.235 nm zero-force distance and push apart) lowers it more; a \
+         longer cut-off and a slower loading rate, which give fibres more time to adhere, \
+         do not turn the trend around at ×10.",
+        if toughened.is_empty() {
+            "none of those swept".to_string()
+        } else {
+            toughened.join(", ")
+        },
+    );
     let page = format!(
         "Reduced network (l = {} nm, seeds {:?}), times scaled to the paper's strains. vdW \
          strength multiplies α and β together (the zero-force distance stays 1.235 nm); the \
@@ -376,8 +416,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
          the 30 %-bonded network at crosslink sd/s_c ∈ {:?} (B = 0.1, C = 0.9) at every \
          strength and without vdW. Biaxial (v0 = 1 nm/ns): work with vdW over work without \
          (the S4 toughening). Run folders `uni_*`, `bi_*`.\n\n\
-         **Where the findings appear.** S4 toughening (biaxial work ratio > 1.1) at strength \
-         numbers: {}. A < B < C (peak force) in the seed counts of the table below.\n\n\
+         {summary}\n\n\
          {}\n\
          Variants of the biaxial work ratio (seeds {:?}; the reference run without vdW has the \
          same variant applied, which matters only for the loading rate):\n\n{}\n\
@@ -387,11 +426,6 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
         g.l,
         g.seeds,
         g.sds,
-        if toughened.is_empty() {
-            "none of the strengths swept".to_string()
-        } else {
-            toughened.join(", ")
-        },
         table(
             &[
                 "strength",
@@ -416,7 +450,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
         results: serde_json::json!({
             "l": g.l, "seeds": g.seeds, "strengths": g.strengths, "sds": g.sds,
             "numbers": numbers, "uniaxial": uni, "biaxial_work": bi, "toughening": tough,
-            "heat_peak": heat_peak, "heat_work": heat_work, "variants": variant_json, "vdw_share_biaxial": share,
+            "heat_peak": heat_peak, "heat_work": heat_work, "variants": variant_json, "abc_cells": abc_cells, "cells": cells, "vdw_share_biaxial": share,
         }),
     })
 }
