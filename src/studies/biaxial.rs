@@ -367,7 +367,7 @@ pub fn s3(ctx: &mut Ctx) -> Result<Report> {
          | {} |\n| {} |\n\n\
          The paper's claim is \"within 10 % at 45 ns, within 3 % at 90 ns\" (its own three \
          numbers deviate from their mean by up to {} and {}). Work per fibre at {t90:.1} ns: \
-         CV {}.\n\n{}\n\
+         CV {}.\n\n{}\n{}\n\n\
          ![work](s3_work.png)\n\n![force](s3_force.png)\n",
         seeds[0],
         seeds[seeds.len() - 1],
@@ -376,6 +376,29 @@ pub fn s3(ctx: &mut Ctx) -> Result<Report> {
         pct(paper45.max_dev()),
         pct(paper90.max_dev()),
         pct(sf.cv()),
+        {
+            let holds = |sp: &Spread, lim: f64| sp.max_dev() <= lim;
+            format!(
+                "**Finding.** Over {} seeds at l = {l} nm the work at {t45:.0} ns has CV {} and \
+                 the 95 % interval of its mean is ±{}; the largest deviation of one seed from \
+                 the mean is {} ({} the paper's 10 %). At {t90:.0} ns: CV {}, ±{}, largest \
+                 deviation {} ({} the paper's 3 %). {}",
+                seeds.len(),
+                pct(s45.cv()),
+                pct(s45.ci95 / s45.mean),
+                pct(s45.max_dev()),
+                if holds(&s45, 0.10) { "within" } else { "outside" },
+                pct(s90.cv()),
+                pct(s90.ci95 / s90.mean),
+                pct(s90.max_dev()),
+                if holds(&s90, 0.03) { "within" } else { "outside" },
+                if holds(&s45, 0.10) && holds(&s90, 0.03) {
+                    "The RVE claim holds as a statistic at this size."
+                } else {
+                    "As a statistic over many realisations, the RVE claim does not hold at this size: single networks scatter more than the paper's three did."
+                }
+            )
+        },
         table(&["seed", "fibres", &format!("W({t45:.0} ns) (zJ)"), &format!("W({t90:.0} ns) (zJ)")], &rows),
     );
     Ok(Report {
