@@ -220,6 +220,32 @@ pub fn s2(ctx: &mut Ctx) -> Result<Report> {
         &format!("S2: biaxial, vdW on, l = {lm} nm (paper Fig. 5)"),
         "s2_snapshots",
     );
+    let finding = format!(
+        "**Finding.** At l = {lm} nm the force across x = 0 and across y = 0 of this one \
+             network differ by {} at the peak and by {} in work; the force at {t_end:.0} ns is \
+             {} of the peak ({} the paper's < 20 %). Across the sweep the x/y difference of \
+             the work goes {} (l = {}): {}. The network keeps {} fibres of the 100 grown at \
+             l = {lm} (the paper's three kept 73, 74, 70).",
+        pct(pd),
+        pct(wd),
+        pct(fo),
+        if fo.abs() < 0.2 { "within" } else { "outside" },
+        sweep_work
+            .iter()
+            .map(|p| pct(p.1))
+            .collect::<Vec<_>>()
+            .join(" → "),
+        ls.iter()
+            .map(|l| l.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        if wd < 0.1 {
+            "the work is isotropic to 10 % at the RVE size, the peak force less so (one realisation; S3 gives the spread between networks)"
+        } else {
+            "this network is not isotropic to 10 % at this size"
+        },
+        main.summary_f64(&["derived", "counts", "kept_fibres"]),
+    );
     let page = format!(
         "The RVE network (paper §4.1: 100 fibres grown in [−300, 300]² × [−2.5, 2.5] nm, \
          γ = 0.15, rotated, cut to [−l, l]²), stretched biaxially at v0 = 1 nm/ns on all four \
@@ -232,6 +258,7 @@ pub fn s2(ctx: &mut Ctx) -> Result<Report> {
          | x-cut vs y-cut response | very close at l = 200 | peak differs by {}, work by {} |\n\
          | force at {t_end:.0} ns / peak | < 20 % | {} |\n\n\
          {}\n\
+         {}\n\n\
          ![force](s2_force.png)\n\n![work](s2_work.png)\n\n![l sweep](s2_lsweep.png)\n\n{snaps_md}",
         main.summary_f64(&["derived", "vdw_strength_number"]),
         ls.iter()
@@ -255,6 +282,7 @@ pub fn s2(ctx: &mut Ctx) -> Result<Report> {
             ],
             &rows
         ),
+        finding,
     );
     Ok(Report {
         title: "S2: RVE biaxial with vdW, x and y cuts, l sweep (paper §4.2, Figs. 5-6)".into(),
@@ -279,18 +307,19 @@ pub fn s3(ctx: &mut Ctx) -> Result<Report> {
         .iter()
         .map(|r| r.history.at("work_zJ", t90).unwrap_or(f64::NAN))
         .collect();
-    let fibres: Vec<f64> = runs.iter().map(|r| r.fibres() as f64).collect();
+    let fibres: Vec<f64> = runs
+        .iter()
+        .map(|r| r.summary_f64(&["derived", "counts", "kept_fibres"]))
+        .collect();
     let per_fibre90: Vec<f64> = w90.iter().zip(&fibres).map(|(w, f)| w / f).collect();
     let (s45, s90, sf) = (Spread::of(&w45), Spread::of(&w90), Spread::of(&per_fibre90));
     let paper45 = Spread::of(&[6.3364e7, 7.0889e7, 6.2163e7]);
     let paper90 = Spread::of(&[9.8817e7, 1.0669e8, 9.7642e7]);
-    let rows: Vec<Vec<String>> = runs
-        .iter()
-        .enumerate()
-        .map(|(k, r)| {
+    let rows: Vec<Vec<String>> = (0..runs.len())
+        .map(|k| {
             vec![
                 format!("{}", seeds[k]),
-                format!("{}", r.fibres()),
+                format!("{}", fibres[k]),
                 sci(w45[k]),
                 sci(w90[k]),
             ]
