@@ -396,7 +396,7 @@ pub fn s3(ctx: &mut Ctx) -> Result<Report> {
          | {} |\n| {} |\n\n\
          The paper's claim is \"within 10 % at 45 ns, within 3 % at 90 ns\" (its own three \
          numbers deviate from their mean by up to {} and {}). Work per fibre at {t90:.1} ns: \
-         CV {}.\n\n{}\n{}\n\n\
+         CV {}.\n\n{}\n\n{}\n\n\
          ![work](s3_work.png)\n\n![force](s3_force.png)\n",
         seeds[0],
         seeds[seeds.len() - 1],
@@ -550,11 +550,11 @@ pub fn s4(ctx: &mut Ctx) -> Result<Report> {
         ],
     ];
     let verdict = if ratio90 > 1.1 {
-        format!("vdW raises the work to {t90:.0} ns by a factor {ratio90:.2}: the direction of the paper's finding")
+        format!("The vdW run raises the work to {t90:.0} ns by a factor {ratio90:.2}: the direction of the paper's finding")
     } else if ratio90 < 0.9 {
-        format!("vdW *lowers* the work to {t90:.0} ns (ratio {ratio90:.2}): the opposite of the paper's finding")
+        format!("The vdW run *lowers* the work to {t90:.0} ns (ratio {ratio90:.2}): the opposite of the paper's finding")
     } else {
-        format!("with vdW at this strength the work to {t90:.0} ns is within 10 % of the run without (ratio {ratio90:.2}): the paper's \"far less work without vdW\" does not appear at strength 1; see the map study for where it does")
+        format!("With vdW at this strength the work to {t90:.0} ns is within 10 % of the run without (ratio {ratio90:.2}): the paper's \"far less work without vdW\" does not appear at strength 1; see the map study for where it does")
     };
     let mechanism = format!(
         "**Mechanism.** At this strength vdW carries at most {} of the peak cut force: the \

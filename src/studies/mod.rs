@@ -365,6 +365,23 @@ fn write_index(index: &Path, out: &Path, outcomes: &[Outcome]) -> Result<()> {
             if o.quick { "quick" } else { "" }
         ));
     }
+    md.push_str("\n## Findings, study by study\n\n");
+    for o in outcomes {
+        let page_path = out.join(&o.study).join("README.md");
+        let page = std::fs::read_to_string(&page_path).unwrap_or_default();
+        let finding = page
+            .split("\n\n")
+            .find(|p| {
+                p.starts_with("**Finding.**") || p.starts_with("**Where the findings appear.**")
+            })
+            .unwrap_or("(see the page)");
+        md.push_str(&format!(
+            "- **[{}](#{})**: {}\n",
+            o.study,
+            anchor(&o.title),
+            finding.replace('\n', " ")
+        ));
+    }
     md.push('\n');
     for o in outcomes {
         let page_path = out.join(&o.study).join("README.md");

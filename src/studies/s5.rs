@@ -125,9 +125,9 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
         .as_f64()
         .unwrap_or(f64::NAN);
     let verdict = if on < off - 0.02 {
-        format!("with vdW the middle third contracts more ({} vs {} at {:.0} ns): the direction of the paper's Poisson effect", pct(on), pct(off), times[3])
+        format!("With vdW the middle third contracts more ({} vs {} at {:.0} ns): the direction of the paper's Poisson effect", pct(on), pct(off), times[3])
     } else if (on - off).abs() <= 0.02 {
-        format!("the lateral strain is about the same with and without vdW ({} vs {} at {:.0} ns): at strength 1 the contraction comes from fibre reorientation, not from vdW accretion, unlike the paper's reading", pct(on), pct(off), times[3])
+        format!("The lateral strain is about the same with and without vdW ({} vs {} at {:.0} ns): at strength 1 the contraction comes from fibre reorientation, not from vdW accretion, unlike the paper's reading", pct(on), pct(off), times[3])
     } else {
         format!(
             "the network contracts *less* with vdW ({} vs {} at {:.0} ns)",
