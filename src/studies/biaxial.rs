@@ -220,6 +220,32 @@ pub fn s2(ctx: &mut Ctx) -> Result<Report> {
         &format!("S2: biaxial, vdW on, l = {lm} nm (paper Fig. 5)"),
         "s2_snapshots",
     );
+    let finding = format!(
+        "**Finding.** At l = {lm} nm the force across x = 0 and across y = 0 of this one \
+             network differ by {} at the peak and by {} in work; the force at {t_end:.0} ns is \
+             {} of the peak ({} the paper's < 20 %). Across the sweep the x/y difference of \
+             the work goes {} (l = {}): {}. The network keeps {} fibres of the 100 grown at \
+             l = {lm} (the paper's three kept 73, 74, 70).",
+        pct(pd),
+        pct(wd),
+        pct(fo),
+        if fo.abs() < 0.2 { "within" } else { "outside" },
+        sweep_work
+            .iter()
+            .map(|p| pct(p.1))
+            .collect::<Vec<_>>()
+            .join(" → "),
+        ls.iter()
+            .map(|l| l.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        if wd < 0.1 {
+            "the work is isotropic to 10 % at the RVE size, the peak force less so (one realisation; S3 gives the spread between networks)"
+        } else {
+            "this network is not isotropic to 10 % at this size"
+        },
+        main.summary_f64(&["derived", "counts", "kept_fibres"]),
+    );
     let page = format!(
         "The RVE network (paper §4.1: 100 fibres grown in [−300, 300]² × [−2.5, 2.5] nm, \
          γ = 0.15, rotated, cut to [−l, l]²), stretched biaxially at v0 = 1 nm/ns on all four \
@@ -232,6 +258,7 @@ pub fn s2(ctx: &mut Ctx) -> Result<Report> {
          | x-cut vs y-cut response | very close at l = 200 | peak differs by {}, work by {} |\n\
          | force at {t_end:.0} ns / peak | < 20 % | {} |\n\n\
          {}\n\
+         {}\n\n\
          ![force](s2_force.png)\n\n![work](s2_work.png)\n\n![l sweep](s2_lsweep.png)\n\n{snaps_md}",
         main.summary_f64(&["derived", "vdw_strength_number"]),
         ls.iter()
@@ -255,6 +282,7 @@ pub fn s2(ctx: &mut Ctx) -> Result<Report> {
             ],
             &rows
         ),
+        finding,
     );
     Ok(Report {
         title: "S2: RVE biaxial with vdW, x and y cuts, l sweep (paper §4.2, Figs. 5-6)".into(),
@@ -279,18 +307,19 @@ pub fn s3(ctx: &mut Ctx) -> Result<Report> {
         .iter()
         .map(|r| r.history.at("work_zJ", t90).unwrap_or(f64::NAN))
         .collect();
-    let fibres: Vec<f64> = runs.iter().map(|r| r.fibres() as f64).collect();
+    let fibres: Vec<f64> = runs
+        .iter()
+        .map(|r| r.summary_f64(&["derived", "counts", "kept_fibres"]))
+        .collect();
     let per_fibre90: Vec<f64> = w90.iter().zip(&fibres).map(|(w, f)| w / f).collect();
     let (s45, s90, sf) = (Spread::of(&w45), Spread::of(&w90), Spread::of(&per_fibre90));
     let paper45 = Spread::of(&[6.3364e7, 7.0889e7, 6.2163e7]);
     let paper90 = Spread::of(&[9.8817e7, 1.0669e8, 9.7642e7]);
-    let rows: Vec<Vec<String>> = runs
-        .iter()
-        .enumerate()
-        .map(|(k, r)| {
+    let rows: Vec<Vec<String>> = (0..runs.len())
+        .map(|k| {
             vec![
                 format!("{}", seeds[k]),
-                format!("{}", r.fibres()),
+                format!("{}", fibres[k]),
                 sci(w45[k]),
                 sci(w90[k]),
             ]
@@ -367,7 +396,7 @@ pub fn s3(ctx: &mut Ctx) -> Result<Report> {
          | {} |\n| {} |\n\n\
          The paper's claim is \"within 10 % at 45 ns, within 3 % at 90 ns\" (its own three \
          numbers deviate from their mean by up to {} and {}). Work per fibre at {t90:.1} ns: \
-         CV {}.\n\n{}\n\
+         CV {}.\n\n{}\n\n{}\n\n\
          ![work](s3_work.png)\n\n![force](s3_force.png)\n",
         seeds[0],
         seeds[seeds.len() - 1],
@@ -376,6 +405,29 @@ pub fn s3(ctx: &mut Ctx) -> Result<Report> {
         pct(paper45.max_dev()),
         pct(paper90.max_dev()),
         pct(sf.cv()),
+        {
+            let holds = |sp: &Spread, lim: f64| sp.max_dev() <= lim;
+            format!(
+                "**Finding.** Over {} seeds at l = {l} nm the work at {t45:.0} ns has CV {} and \
+                 the 95 % interval of its mean is ±{}; the largest deviation of one seed from \
+                 the mean is {} ({} the paper's 10 %). At {t90:.0} ns: CV {}, ±{}, largest \
+                 deviation {} ({} the paper's 3 %). {}",
+                seeds.len(),
+                pct(s45.cv()),
+                pct(s45.ci95 / s45.mean),
+                pct(s45.max_dev()),
+                if holds(&s45, 0.10) { "within" } else { "outside" },
+                pct(s90.cv()),
+                pct(s90.ci95 / s90.mean),
+                pct(s90.max_dev()),
+                if holds(&s90, 0.03) { "within" } else { "outside" },
+                if holds(&s45, 0.10) && holds(&s90, 0.03) {
+                    "The RVE claim holds as a statistic at this size."
+                } else {
+                    "As a statistic over many realisations, the RVE claim does not hold at this size: single networks scatter more than the paper's three did."
+                }
+            )
+        },
         table(&["seed", "fibres", &format!("W({t45:.0} ns) (zJ)"), &format!("W({t90:.0} ns) (zJ)")], &rows),
     );
     Ok(Report {
@@ -498,11 +550,11 @@ pub fn s4(ctx: &mut Ctx) -> Result<Report> {
         ],
     ];
     let verdict = if ratio90 > 1.1 {
-        format!("vdW raises the work to {t90:.0} ns by a factor {ratio90:.2}: the direction of the paper's finding")
+        format!("The vdW run raises the work to {t90:.0} ns by a factor {ratio90:.2}: the direction of the paper's finding")
     } else if ratio90 < 0.9 {
-        format!("vdW *lowers* the work to {t90:.0} ns (ratio {ratio90:.2}): the opposite of the paper's finding")
+        format!("The vdW run *lowers* the work to {t90:.0} ns (ratio {ratio90:.2}): the opposite of the paper's finding")
     } else {
-        format!("with vdW at this strength the work to {t90:.0} ns is within 10 % of the run without (ratio {ratio90:.2}): the paper's \"far less work without vdW\" does not appear at strength 1; see the map study for where it does")
+        format!("With vdW at this strength the work to {t90:.0} ns is within 10 % of the run without (ratio {ratio90:.2}): the paper's \"far less work without vdW\" does not appear at strength 1; see the map study for where it does")
     };
     let mechanism = format!(
         "**Mechanism.** At this strength vdW carries at most {} of the peak cut force: the \
