@@ -138,7 +138,8 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
          (α = β = 1 zJ/nm⁶, a = 1.1 nm, pair energy w V_p V_q, V = A Δx) but with an 8 nm \
          cut-off so that d = 3 nm sees the tail, and no core cap (no pair is closer than d). \
          The pair lies along a generic axis (a rigid rotation of the paper's layout; kiddo's \
-         immutable kd-tree panics on fibres along x at z = 0). \
+         immutable kd-tree panicked on fibres along x at z = 0; fixed since by kiddo 5, and the \
+         rotation changes no distance). \
          Scene: `scenes/s1_vdw_convergence.toml`; numbers: [s1.csv](s1.csv).\n\n\
          | | paper (Fig. 3) | perinet |\n|---|---|---|\n\
          | aligned vs shifted at Δx = 1 nm, d = 3 nm | < 10 % | {:.2} % of F₀ |\n\
