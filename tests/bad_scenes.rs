@@ -5,7 +5,6 @@
 mod common;
 
 use common::*;
-use std::collections::BTreeSet;
 use std::path::Path;
 
 struct Case {
@@ -491,21 +490,8 @@ fn root() -> &'static Path {
 
 #[test]
 fn corpus_and_table_agree() {
-    let on_disk: BTreeSet<String> = std::fs::read_dir(root().join("tests/bad"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .filter_map(|n| n.strip_suffix(".toml").map(str::to_string))
-        .collect();
-    let listed: BTreeSet<String> = CASES.iter().map(|c| c.file.to_string()).collect();
-    assert_eq!(on_disk, listed);
-    let readme = std::fs::read_to_string(root().join("tests/bad/README.md")).unwrap();
-    for c in CASES {
-        assert!(
-            readme.contains(&format!("| {} |", c.file)),
-            "{} not in README",
-            c.file
-        );
-    }
+    let files: Vec<&str> = CASES.iter().map(|c| c.file).collect();
+    assert_corpus_matches(&root().join("tests/bad"), ".toml", &files);
 }
 
 #[test]

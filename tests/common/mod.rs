@@ -199,3 +199,29 @@ pub fn vtk_f64(arr: &serde_json::Value) -> Vec<f64> {
         .map(|b| f64::from_bits(b.as_u64().expect("u64")))
         .collect()
 }
+
+/// A corpus folder holds exactly the cases of its test's table (files `NAME.ext`), and its
+/// README lists every case in a table row `| NAME |`.
+#[allow(dead_code)]
+pub fn assert_corpus_matches(dir: &Path, ext: &str, cases: &[&str]) {
+    let on_disk: std::collections::BTreeSet<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter_map(|n| n.strip_suffix(ext).map(str::to_string))
+        .collect();
+    let listed: std::collections::BTreeSet<String> = cases.iter().map(|c| c.to_string()).collect();
+    assert_eq!(
+        on_disk,
+        listed,
+        "files in {} vs the table of cases",
+        dir.display()
+    );
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    for c in cases {
+        assert!(
+            readme.contains(&format!("| {c} |")),
+            "{c} not in {}/README.md",
+            dir.display()
+        );
+    }
+}
