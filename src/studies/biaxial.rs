@@ -239,10 +239,27 @@ pub fn s2(ctx: &mut Ctx) -> Result<Report> {
             .map(|l| l.to_string())
             .collect::<Vec<_>>()
             .join(", "),
-        if wd < 0.1 {
-            "the work is isotropic to 10 % at the RVE size, the peak force less so (one realisation; S3 gives the spread between networks)"
-        } else {
-            "this network is not isotropic to 10 % at this size"
+        {
+            let (lw, lp) = (
+                sweep_work.last().map_or(f64::NAN, |p| p.1),
+                sweep_peak.last().map_or(f64::NAN, |p| p.1),
+            );
+            if lw < 0.1 && lp < 0.1 {
+                format!(
+                    "x and y agree to 10 % at the largest size (work {}, peak {})",
+                    pct(lw),
+                    pct(lp)
+                )
+            } else {
+                format!(
+                    "the x/y difference does not shrink steadily with l in this one network \
+                     (largest l: work {}, peak {}), so at these sizes it is scatter of the \
+                     realisation rather than a converged isotropy; S3 gives the spread between \
+                     networks",
+                    pct(lw),
+                    pct(lp)
+                )
+            }
         },
         main.summary_f64(&["derived", "counts", "kept_fibres"]),
     );
