@@ -5,5 +5,4 @@
 # Extra arguments go to `perinet study`, e.g. --threads 2 or --quick.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release
-exec nice ./target/release/perinet study all --out docs/results --index docs/results.md "$@"
+exec nice cargo run --release -q -- study all --out docs/results --index docs/results.md "$@"
