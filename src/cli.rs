@@ -3,15 +3,14 @@
 
 use crate::error::{Error, Result};
 use crate::integrate::driver::{self, RunOptions};
-use crate::integrate::{with_threads, Simulation};
+use crate::integrate::with_threads;
 use crate::io::lammps::{self, DeckKind, ExportOptions};
 use crate::io::{atomic, table};
 use crate::model::Model;
+use crate::report;
 use crate::scene::LoadedScene;
 use clap::{Parser, Subcommand};
-use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -123,9 +122,9 @@ pub enum Command {
         /// Run deck: dump the surviving bonds with every trajectory frame.
         #[arg(long)]
         dump_bonds: bool,
-        /// Effects to remove from the scene before exporting, e.g. `breakage,vdw`.
-        #[arg(long, value_delimiter = ',', value_enum)]
-        drop: Vec<DropArg>,
+        /// Effect sections to remove from the scene before exporting, e.g. `breakage,vdw`.
+        #[arg(long, value_delimiter = ',', value_parser = parse_section)]
+        drop: Vec<String>,
         /// Refuse breakage that needs more `fix bond/break` commands than this.
         #[arg(long, default_value_t = 4096)]
         max_break_types: usize,
@@ -138,12 +137,17 @@ pub enum DeckArg {
     Run,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum DropArg {
-    Vdw,
-    Breakage,
-    Contact,
-    Crosslinks,
+/// An `[effects.NAME]` section name.
+fn parse_section(s: &str) -> std::result::Result<String, String> {
+    let names = crate::effects::Sections::NAMES;
+    if names.contains(&s) {
+        Ok(s.to_string())
+    } else {
+        Err(format!(
+            "`{s}` is not an effect; one of {}",
+            names.join(", ")
+        ))
+    }
 }
 
 fn parse_strain(s: &str) -> std::result::Result<(f64, f64), String> {
@@ -287,30 +291,17 @@ fn export_lammps(
     scene: &Path,
     out: &Path,
     strain: Option<(f64, f64)>,
-    drop: &[DropArg],
+    drop: &[String],
     mut opts: ExportOptions,
 ) -> Result<()> {
     let mut ls = LoadedScene::from_file(scene)?;
-    let fx = &mut ls.scene.effects;
     for d in drop {
-        match d {
-            DropArg::Vdw => fx.vdw = None,
-            DropArg::Breakage => fx.breakage = None,
-            DropArg::Contact => fx.contact = None,
-            DropArg::Crosslinks => fx.crosslinks = None,
-        }
+        ls.scene.effects.drop_section(d);
     }
     let (ls, warnings) = lammps::compatible_scene(&ls);
     let model = Model::build(&ls)?;
-    if let Some((exx, eyy)) = strain {
-        opts.positions = Some(
-            model
-                .net
-                .x0
-                .iter()
-                .map(|p| Vector3::new(p.x * (1.0 + exx), p.y * (1.0 + eyy), p.z))
-                .collect(),
-        );
+    if let Some(strain) = strain {
+        opts.positions = Some(report::strained(&model.net.x0, strain));
     }
     let mut e = lammps::export(&ls, &model, &opts)?;
     e.warnings.splice(0..0, warnings);
@@ -318,11 +309,13 @@ fn export_lammps(
     for w in &e.warnings {
         eprintln!("warning: {w}");
     }
-    let st = e.stats;
-    println!(
-        "{} atoms ({} types), {} bonds in {} bond types, {} fix bond/break",
-        st.atoms, st.atom_types, st.bonds, st.bond_types, st.break_fixes
-    );
+    let st = &e.stats;
+    let parts: String = st
+        .parts
+        .iter()
+        .map(|(what, n)| format!(", {n} {what}"))
+        .collect();
+    println!("{} atoms ({} types){parts}", st.atoms, st.atom_types);
     println!(
         "wrote {dir}/{}, {dir}/{}, {dir}/{}; run it with: cd {dir} && lmp -in {}",
         lammps::DATA_FILE,
@@ -336,25 +329,21 @@ fn export_lammps(
 
 fn generate(scene: &Path, out: &Path) -> Result<()> {
     let ls = LoadedScene::from_file(scene)?;
-    let net = crate::model::build_network(&ls)?;
-    let crossovers = crate::model::find_crossovers(&ls, &net);
-    let topo = crate::model::build_topology(&ls, &net);
     let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("");
-    match ext {
-        "csv" => atomic::write(out, table::to_csv(&net).as_bytes())?,
-        "vtp" => {
-            let model = Model::from_network(&ls, net.clone())?;
-            let sim = Simulation::new(model);
-            driver::write_frame(&sim, out)?;
-        }
-        _ => {
-            return Err(Error::Invalid {
-                path: out.to_path_buf(),
-                field: "--out".into(),
-                value: format!("{:?}", out.display().to_string()),
-                allowed: "a file ending in .vtp or .csv".into(),
-            })
-        }
+    if !matches!(ext, "csv" | "vtp") {
+        return Err(Error::Invalid {
+            path: out.to_path_buf(),
+            field: "--out".into(),
+            value: format!("{:?}", out.display().to_string()),
+            allowed: "a file ending in .vtp or .csv".into(),
+        });
+    }
+    let r = report::generate(&ls)?;
+    let net = &r.network;
+    if ext == "csv" {
+        atomic::write(out, table::to_csv(net).as_bytes())?;
+    } else {
+        report::write_network_vtp(&ls, net.clone(), out)?;
     }
     println!(
         "fibres: {} (grown {}, kept after the cut {})",
@@ -365,158 +354,67 @@ fn generate(scene: &Path, out: &Path) -> Result<()> {
     println!("nodes: {}", net.nodes());
     println!(
         "bonds: {} ({} along fibres, {} crosslink)",
-        topo.len(),
-        topo.len() - topo.crosslink_bonds(),
-        topo.crosslink_bonds()
+        r.bonds,
+        r.bonds - r.crosslink_bonds,
+        r.crosslink_bonds
     );
-    println!("crossovers: {}", crossovers.len());
-    println!("bonded crossovers: {}", topo.bonded.len());
+    println!("crossovers: {}", r.crossovers);
+    println!("bonded crossovers: {}", r.bonded_crossovers);
     println!("wrote {}", out.display());
     Ok(())
 }
 
 fn forces(scene: &Path, out: &Path, strain: Option<(f64, f64)>) -> Result<()> {
     let ls = LoadedScene::from_file(scene)?;
-    let mut model = Model::build(&ls)?;
-    let (exx, eyy) = strain.unwrap_or((0.0, 0.0));
-    let x: Vec<Vector3<f64>> = model
-        .net
-        .x0
-        .iter()
-        .map(|p| Vector3::new(p.x * (1.0 + exx), p.y * (1.0 + eyy), p.z))
-        .collect();
-    let mut f = vec![Vector3::zeros(); x.len()];
-    model.forces(&x, &mut f);
-    let mut csv = String::from("node,fibre,fx_pN,fy_pN,fz_pN\n");
-    for (i, fi) in f.iter().enumerate() {
-        csv.push_str(&format!(
-            "{},{},{:?},{:?},{:?}\n",
-            i, model.net.fibre[i], fi.x, fi.y, fi.z
-        ));
-    }
-    atomic::write(out, csv.as_bytes())?;
-    let elastic = model.bonds.as_ref().map(|b| b.energy(&x));
-    let vdw = model
-        .vdw
-        .as_ref()
-        .map(|v| v.energy(&x, model.bonds.as_ref()));
-    let cut = |plane: usize| -> [f64; 3] {
-        let mut c = Vector3::zeros();
-        if let Some(b) = &model.bonds {
-            c += b.cut_force(&x, plane);
-        }
-        if let Some(v) = &model.vdw {
-            c += v.cut_force(&x, model.bonds.as_ref(), plane);
-        }
-        [c.x, c.y, c.z]
-    };
-    let json = serde_json::json!({
-        "elastic_zJ": elastic,
-        "vdw_zJ": vdw,
-        "total_zJ": elastic.unwrap_or(0.0) + vdw.unwrap_or(0.0),
-        "cut_force_x0_pN": cut(0),
-        "cut_force_y0_pN": cut(1),
-        "broken_bonds": model.bonds.as_ref().map(|b| b.broken_counts().0),
-        "nodes": x.len(),
-    });
-    println!("{}", serde_json::to_string_pretty(&json).expect("json"));
+    let r = report::forces(&ls, strain)?;
+    atomic::write(out, r.csv().as_bytes())?;
+    println!("{}", serde_json::to_string_pretty(&r.json()).expect("json"));
     Ok(())
 }
 
 fn check(scene: &Path) -> Result<()> {
     let ls = LoadedScene::from_file(scene)?;
-    let model = Model::build(&ls)?;
-    let d = &model.derived;
+    let d = report::check(&ls)?;
     println!("scene {} is valid", scene.display());
-    println!("{}", serde_json::to_string_pretty(d).expect("json"));
+    println!("{}", serde_json::to_string_pretty(&d).expect("json"));
     Ok(())
 }
 
-/// Median of a list of timings.
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 fn bench(ls: &LoadedScene, steps: u64, repeat: usize) -> Result<()> {
-    let model = Model::build(ls)?;
-    let n = model.net.nodes();
-    let nb = model.bonds.as_ref().map_or(0, |b| b.len());
+    let r = report::bench(ls, steps, repeat)?;
     println!(
-        "scene {}: {} nodes, {} bonds, vdW {}, {} threads, {} steps x {} repetitions",
+        "scene {}: {} nodes, {} bonds, effects {}, {} threads, {} steps x {} repetitions",
         ls.path.display(),
-        n,
-        nb,
-        if model.vdw.is_some() { "on" } else { "off" },
-        rayon::current_num_threads(),
-        steps,
-        repeat
+        r.nodes,
+        r.bonds,
+        r.effects.join(", "),
+        r.threads,
+        r.steps,
+        r.repeat
     );
-    let mut sim = Simulation::new(model);
-    let (mut t_step, mut t_bond, mut t_vdw) = (Vec::new(), Vec::new(), Vec::new());
-    let mut t_rebuild = Vec::new();
-    let mut forces = vec![Vector3::zeros(); n];
-    for _ in 0..repeat.max(1) {
-        let t0 = Instant::now();
-        for _ in 0..steps {
-            sim.step().map_err(|e| {
-                Error::Other(format!("bench run went non-finite at step {}", e.step))
-            })?;
-        }
-        t_step.push(t0.elapsed().as_secs_f64() / steps as f64);
-        let x = sim.state.x.clone();
-        if let Some(b) = sim.model.bonds.as_mut() {
-            let t0 = Instant::now();
-            for _ in 0..steps {
-                b.evaluate_into(&x, &mut forces);
-            }
-            t_bond.push(t0.elapsed().as_secs_f64() / steps as f64);
-        }
-        if let Some(v) = sim.model.vdw.as_mut() {
-            let t0 = Instant::now();
-            let before = v.rebuilds;
-            while v.rebuilds < before + 3 {
-                v.update_forced(&x, sim.model.bonds.as_ref());
-            }
-            t_rebuild.push(t0.elapsed().as_secs_f64() / 3.0);
-        }
-        if let Some(v) = sim.model.vdw.as_ref() {
-            let t0 = Instant::now();
-            for _ in 0..steps {
-                v.add_forces(&x, sim.model.bonds.as_ref(), &mut forces);
-            }
-            t_vdw.push(t0.elapsed().as_secs_f64() / steps as f64);
-        }
-    }
-    let per_node = |t: f64| t * 1e9 / n as f64;
-    let step = median(t_step);
+    let per_node = |t: f64| t * 1e9 / r.nodes.max(1) as f64;
     println!(
         "full step:        {:9.3} ms/step  {:7.2} ns per node-step",
-        step * 1e3,
-        per_node(step)
+        r.step_s * 1e3,
+        per_node(r.step_s)
     );
-    if !t_bond.is_empty() {
-        let b = median(t_bond);
+    for t in &r.timings {
         println!(
-            "bonds:            {:9.3} ms/step  {:7.2} ns per node-step  {:5.2} ns per bond",
-            b * 1e3,
-            per_node(b),
-            b * 1e9 / nb.max(1) as f64
+            "{:<17} {:9.3} ms/step  {:7.2} ns per node-step",
+            format!("{} forces:", t.name),
+            t.forces_s * 1e3,
+            per_node(t.forces_s)
         );
+        if let Some(rb) = t.rebuild_s {
+            println!(
+                "{:<17} {:9.3} ms each",
+                format!("{} rebuild:", t.name),
+                rb * 1e3
+            );
+        }
     }
-    if !t_rebuild.is_empty() {
-        let r = median(t_rebuild);
-        println!("vdW list rebuild: {:9.3} ms each", r * 1e3);
-    }
-    if !t_vdw.is_empty() {
-        let v = median(t_vdw);
-        let pairs = sim.model.vdw.as_ref().map_or(0, |v| v.list_len());
-        println!("vdW forces:       {:9.3} ms/step  {:7.2} ns per node-step  ({} listed pairs, both directions)", v * 1e3, per_node(v), pairs);
+    for (name, v) in &r.counters {
+        println!("{name}: {v}");
     }
     Ok(())
 }

@@ -1,9 +1,10 @@
-//! The library's error type: every failure a user can cause, worded for that user.
+//! The library's error type: every failure a user can cause, worded for that user, and the
+//! [`Checker`] every scene section validates its fields with.
 //!
 //! A scene error names the file, the field and the allowed values; a file error names the
 //! file and, where it can, the line.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -30,18 +31,27 @@ pub enum Error {
     },
     #[error("{}: field `run.dt` = {dt}: time step {dt} ns is above the stable bound {bound} ns (Silling & Askari 2005); must be at most the bound, or set `run.allow_unstable_dt = true` to run anyway", path.display())]
     UnstableStep { path: PathBuf, dt: f64, bound: f64 },
-    #[error("the run went non-finite at step {step} (t = {time} ns): node {node}, {effect}; the last good state is in {}", saved.display())]
-    NonFinite {
-        step: u64,
-        time: f64,
-        node: usize,
-        effect: String,
-        saved: PathBuf,
-    },
+    #[error("the run went non-finite at step {} (t = {} ns): node {}, {}; the last good state is in {}", failure.step, failure.time, failure.node, failure.effect, saved.display())]
+    NonFinite { failure: NonFinite, saved: PathBuf },
+    /// What a LAMMPS deck cannot express, for a scene file.
+    #[error("{}: {what}", path.display())]
+    Unsupported { path: PathBuf, what: String },
     #[error("{0}")]
     Network(String),
+    #[error(transparent)]
+    Vtk(#[from] crate::io::vtk::VtkError),
     #[error("{0}")]
     Other(String),
+}
+
+/// A force evaluation that went non-finite: the step, the first bad node and the effect
+/// behind it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonFinite {
+    pub step: u64,
+    pub time: f64,
+    pub node: usize,
+    pub effect: String,
 }
 
 impl Error {
@@ -49,6 +59,50 @@ impl Error {
         Error::Io {
             path: path.into(),
             err: source,
+        }
+    }
+}
+
+/// Range checks of scene fields: each failure names the file, the field and what is allowed.
+pub struct Checker<'a> {
+    pub path: &'a Path,
+}
+
+impl Checker<'_> {
+    pub fn fail(&self, field: &str, value: impl std::fmt::Display, allowed: &str) -> Error {
+        Error::Invalid {
+            path: self.path.to_path_buf(),
+            field: field.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        }
+    }
+    pub fn positive(&self, field: &str, v: f64) -> Result<()> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(self.fail(field, v, "a finite number > 0"))
+        }
+    }
+    pub fn non_negative(&self, field: &str, v: f64) -> Result<()> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.fail(field, v, "a finite number >= 0"))
+        }
+    }
+    pub fn within(&self, field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+        if v.is_finite() && v >= lo && v <= hi {
+            Ok(())
+        } else {
+            Err(self.fail(field, v, &format!("in [{lo}, {hi}]")))
+        }
+    }
+    pub fn finite3(&self, field: &str, v: [f64; 3]) -> Result<()> {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(self.fail(field, format!("{v:?}"), "three finite numbers"))
         }
     }
 }

@@ -1,19 +1,20 @@
-//! Assembles a scene into a model: the network, its bonds and the effects the scene declares,
-//! with every derived quantity (micromodulus, node mass, stable time step) computed once.
+//! A scene assembled into a model: the network, node volumes and masses, the shared bond table
+//! and break state, the effects the scene declares, and the loading. The time step is the
+//! integrator's (`integrate::stable`).
 
-use crate::effects::bonds::{micromodulus, Bonds, MicroModulus};
-use crate::effects::contact::ContactLaw;
-use crate::effects::grips::{self, LoadSetup};
-use crate::effects::lj::LjLaw;
-use crate::effects::vdw::Vdw;
-use crate::error::{Error, Result};
+use crate::effects::breakage::BreakState;
+use crate::effects::{crosslinks, Ctx, Effect, Setup};
+use crate::error::Result;
+use crate::loading::{self, LoadSetup};
+use crate::network::crossovers::Crossover;
 use crate::network::topology::{self, BondKind, Topology};
-use crate::network::{crossovers, generate, Network};
-use crate::scene::{LoadedScene, NetworkSource};
+use crate::network::Network;
+use crate::scene::{check_horizon, LoadedScene};
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 /// Quantities derived from the scene, shown by `perinet check` and in the summary.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Derived {
     /// Fibre cross-section A = π d²/4 (nm²).
     pub area: f64,
@@ -23,24 +24,27 @@ pub struct Derived {
     pub node_volume: f64,
     /// Node mass m = ρ V (ag).
     pub node_mass: f64,
-    /// Micromodulus c and neighbours per side m = ⌊h/Δ⌋.
-    pub micromodulus: Option<MicroModulus>,
     /// Stable time step bound (ns), Silling & Askari (2005) for this discrete system:
     /// min over nodes of sqrt(2 m_p / Σ_q k_pq), k_pq the largest tangent stiffness of each
-    /// bond and vdW pair at the reference state. None when nothing is stiff.
+    /// term at the reference state. None when nothing is stiff.
     pub dt_bound: Option<f64>,
     /// Time step used (ns) and number of steps.
     pub dt: f64,
     pub steps: u64,
-    /// Adhesion energy per length of two straight touching fibres (zJ/nm) over the fracture
-    /// energy per length ½ E A s_c² (zJ/nm): the dimensionless vdW strength.
-    pub vdw_adhesion_per_length: Option<f64>,
-    pub fracture_energy_per_length: Option<f64>,
-    pub vdw_strength_number: Option<f64>,
     pub counts: Counts,
+    /// What each effect reports (micromodulus, vdW strength number, ...), merged.
+    #[serde(flatten)]
+    pub effects: serde_json::Map<String, serde_json::Value>,
 }
 
-#[derive(Debug, Clone, Default, serde::Serialize)]
+impl Derived {
+    /// An effect's report in its own type (fields it does not name are ignored).
+    pub fn effect_report<T: serde::de::DeserializeOwned>(&self) -> Option<T> {
+        serde_json::from_value(serde_json::Value::Object(self.effects.clone())).ok()
+    }
+}
+
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Counts {
     pub fibres: usize,
     pub nodes: usize,
@@ -50,96 +54,76 @@ pub struct Counts {
     pub crossovers: Option<usize>,
     pub bonded_crossovers: usize,
     pub grip_nodes: usize,
-    pub vdw_pairs: usize,
     pub grown_fibres: usize,
     pub kept_fibres: usize,
 }
 
 pub struct Model {
     pub net: Network,
-    pub topo: Topology,
+    /// Fibre cross-section A (nm²).
+    pub area: f64,
     pub volume: Vec<f64>,
     pub mass: Vec<f64>,
-    pub bonds: Option<Bonds>,
-    pub vdw: Option<Vdw>,
+    /// The bond table every effect shares, and its break state when breakage is on.
+    pub topo: Topology,
+    pub breaks: Option<BreakState>,
+    /// The scene's effects, in evaluation order.
+    pub effects: Vec<Box<dyn Effect>>,
     pub load: LoadSetup,
-    pub derived: Derived,
+    /// Whether the scene declares crosslinks (so crossovers were looked for).
+    crosslinks: bool,
 }
 
-/// Most steps a run may take: 2^53, beyond which a step count is not exact in f64.
-pub const MAX_STEPS: f64 = 9_007_199_254_740_992.0;
-
-/// The network a scene describes.
+/// The network a scene describes, checked against the horizon.
 pub fn build_network(ls: &LoadedScene) -> Result<Network> {
     let s = &ls.scene;
-    let net = match &s.network {
-        NetworkSource::Generate(g) => generate::generate(g, s.seed),
-        NetworkSource::Straight(st) => generate::straight(st),
-        NetworkSource::Table(t) => {
-            let path = ls.resolve(&t.path);
-            if let Err(e) = std::fs::metadata(&path) {
-                return Err(Error::Invalid {
-                    path: ls.path.clone(),
-                    field: "network.table.path".into(),
-                    value: format!("{:?}", t.path),
-                    allowed: format!("a readable node table ({}: {e})", path.display()),
-                });
-            }
-            crate::io::table::read(&path, t.spacing)?
-        }
-        NetworkSource::Lammps(l) => {
-            let path = ls.resolve(&l.path);
-            crate::io::lammps::read_network(&path, l.spacing)?
-        }
-    };
-    if net.nodes() == 0 {
-        return Err(Error::Network(format!(
-            "{}: the network has no nodes (is the cut inside the box?)",
-            ls.path.display()
-        )));
-    }
-    crate::scene::check_horizon(&ls.path, s.material.horizon, net.spacing)?;
+    let net = s
+        .network
+        .build(s.seed, &ls.path, &|rel: &str| ls.resolve(rel))?;
+    check_horizon(&ls.path, s.material.horizon, net.spacing)?;
     Ok(net)
 }
 
 /// Crossovers of a network with the scene's contact distance (or the default).
-pub fn find_crossovers(ls: &LoadedScene, net: &Network) -> Vec<crossovers::Crossover> {
+pub fn find_crossovers(ls: &LoadedScene, net: &Network) -> Vec<Crossover> {
     let s = &ls.scene;
     let d = s
         .effects
         .crosslinks
         .as_ref()
         .map(|x| x.contact_distance)
-        .unwrap_or_else(|| crate::scene::Crosslinks::default().contact_distance);
-    let join = (s.material.horizon / net.spacing).ceil() as usize + 1;
-    crossovers::find(net, d, join)
+        .unwrap_or_else(|| crosslinks::Crosslinks::default().contact_distance);
+    crosslinks::find_crossovers(net, d, s.material.horizon)
 }
 
-/// Bond topology of a network under the scene.
+/// Bond table of a network under the scene: fibre bonds with `[effects.bonds]`, and the
+/// crosslink bonds of the bonded crossovers with `[effects.crosslinks]`.
 pub fn build_topology(ls: &LoadedScene, net: &Network) -> Topology {
     let s = &ls.scene;
+    let h = s.material.horizon;
+    let found = s
+        .effects
+        .crosslinks
+        .as_ref()
+        .map(|_| find_crossovers(ls, net))
+        .unwrap_or_default();
+    let (Some(_), xl) = (&s.effects.bonds, &s.effects.crosslinks) else {
+        return Topology::empty(net.nodes(), found);
+    };
+    let fibre = topology::fibre_bonds(net, h);
+    let Some(x) = xl else {
+        return Topology::assemble(net, fibre, vec![], found, vec![]);
+    };
+    let bonded = crosslinks::select_bonded(found.len(), x.fraction, s.seed);
+    let xbonds = crosslinks::bonds(net, h, &found, &bonded);
+    let mut topo = Topology::assemble(net, fibre, xbonds, found, bonded);
     let fibre_sc = s
         .effects
         .breakage
         .as_ref()
         .map_or(f64::INFINITY, |b| b.critical_strain);
-    let xl = s
-        .effects
-        .crosslinks
-        .as_ref()
-        .map(|x| (x, find_crossovers(ls, net), fibre_sc, s.seed));
-    if s.effects.bonds.is_none() {
-        return Topology {
-            pairs: vec![],
-            r0: vec![],
-            kind: vec![],
-            crossover: vec![],
-            crit: vec![],
-            crossovers: xl.map(|x| x.1).unwrap_or_default(),
-            bonded: vec![],
-        };
-    }
-    topology::build(net, s.material.horizon, xl)
+    x.assign_critical_strains(&mut topo, fibre_sc, s.seed);
+    topo
 }
 
 impl Model {
@@ -150,262 +134,181 @@ impl Model {
 
     pub fn from_network(ls: &LoadedScene, net: Network) -> Result<Self> {
         let s = &ls.scene;
-        let mat = &s.material;
-        let area = std::f64::consts::PI * mat.diameter * mat.diameter / 4.0;
+        let area = s.material.area();
         let v = area * net.spacing;
         let n = net.nodes();
         let volume = vec![v; n];
-        let mass = vec![mat.density * v; n];
+        let mass = vec![s.material.density * v; n];
         let topo = build_topology(ls, &net);
-        let mm = s.effects.bonds.as_ref().map(|_| {
-            micromodulus(
-                mat.micromodulus,
-                mat.influence,
-                mat.youngs_modulus,
-                area,
-                net.spacing,
-                mat.horizon,
-                mat.bond_length_floor,
-            )
-        });
-        let mut bonds = mm.map(|mm| {
-            let crit = s.effects.breakage.as_ref().map(|b| {
-                topo.crit
-                    .iter()
-                    .map(|c| c.unwrap_or(b.critical_strain))
-                    .collect()
-            });
-            let contact = s.effects.contact.as_ref().map(|c| ContactLaw {
-                strain: c.strain,
-                stiffness: c.stiffness,
-            });
-            Bonds::new(
-                &topo,
-                &net.x0,
-                &volume,
-                mm.c,
-                mat.influence,
-                mat.horizon,
-                mat.bond_length_floor,
-                crit,
-                contact,
-            )
-        });
-        let mut vdw = s.effects.vdw.as_ref().map(|p| {
-            let law = LjLaw::new(
-                p.alpha,
-                p.beta,
-                p.a,
-                p.strength,
-                p.cutoff,
-                p.core_radius,
-                p.shift,
-            );
-            Vdw::new(
-                law,
-                p.skin,
-                p.bonded_pairs,
-                volume.clone(),
-                net.fibre.clone(),
-                &net.x0,
-            )
-        });
-        if let (Some(vd), Some(b)) = (vdw.as_ref(), bonds.as_mut()) {
-            if vd.rule == crate::scene::BondedPairs::ExcludeWhileBonded && b.breakage.is_some() {
-                let vv = (0..b.len())
-                    .map(|k| match b.kind[k] {
-                        BondKind::Crosslink => {
-                            let (i, j) = b.pairs[k];
-                            volume[i as usize] * volume[j as usize]
-                        }
-                        BondKind::Fibre => 0.0,
-                    })
-                    .collect();
-                b.set_handover(crate::effects::bonds::Handover { law: vd.law, vv });
-            }
-        }
-        if let Some(vd) = vdw.as_mut() {
-            vd.update(&net.x0, bonds.as_ref());
-        }
-        let load = grips::setup(&net, &s.loading);
-
-        // Stable step at the reference state.
-        let mut bound = f64::INFINITY;
-        // The node that sets the bound, with its bond and vdW stiffness (for the message
-        // when the bound leaves no usable step).
-        let mut stiffest = (0, 0.0, 0.0);
-        for (p, m) in mass.iter().enumerate() {
-            let kb = bonds.as_ref().map_or(0.0, |b| b.node_stiffness(p));
-            let kv = vdw.as_ref().map_or(0.0, |vd| vd.node_stiffness(&net.x0, p));
-            let k = kb + kv;
-            if k > 0.0 && (2.0 * m / k).sqrt() < bound {
-                bound = (2.0 * m / k).sqrt();
-                stiffest = (p, kb, kv);
-            }
-        }
-        let dt_bound = bound.is_finite().then_some(bound);
-        let dt = match (s.run.dt, dt_bound) {
-            (Some(dt), Some(b)) if dt > b && !s.run.allow_unstable_dt => {
-                return Err(Error::UnstableStep {
-                    path: ls.path.clone(),
-                    dt,
-                    bound: b,
-                });
-            }
-            (Some(dt), _) => dt,
-            (None, Some(b)) => s.run.dt_fraction * b,
-            (None, None) => {
-                return Err(Error::Invalid {
-                    path: ls.path.clone(),
-                    field: "run.dt".into(),
-                    value: "absent".into(),
-                    allowed: "given: this scene has no bonds or vdW pairs to bound the step".into(),
-                })
-            }
-        };
-        let steps = (s.run.duration / dt - 1e-9).ceil().max(1.0);
-        // A zero bound (a node of another fibre exactly on a node under raw LJ, or a
-        // zero-length bond with no length floor, is infinitely stiff) gives dt = 0 and a run
-        // that never ends; a bound of 1e-40 ns one that cannot. Past 2^53 steps the step
-        // count is not even exact in f64. Refuse, and say which node is to blame.
-        if steps.is_nan() || steps >= MAX_STEPS {
-            let (p, kb, kv) = stiffest;
-            let why = match (s.run.dt, dt_bound) {
-                (None, Some(b)) => format!(
-                    "; the stable bound is {b:e} ns because node {p} (fibre {}) is {}",
-                    net.fibre[p],
-                    if kb >= kv {
-                        "(nearly) infinitely stiff through a bond of (nearly) zero length: raise `material.bond_length_floor`"
-                    } else {
-                        "(nearly) on a node of another fibre under raw LJ: set `effects.vdw.core_radius` > 0 or move the nodes apart"
-                    }
-                ),
-                _ => String::new(),
-            };
-            return Err(Error::Invalid {
-                path: ls.path.clone(),
-                field: "run.dt".into(),
-                value: format!("{dt:e} ns"),
-                allowed: format!(
-                    "large enough that `run.duration` takes fewer than 2^53 steps (it takes {steps:e}){why}"
-                ),
-            });
-        }
-        let steps = steps as u64;
-
-        let (adh, frac, number) = match &s.effects.vdw {
-            Some(_) => {
-                let law = vdw.as_ref().unwrap().law;
-                let adh = adhesion_per_length(&law, v, net.spacing);
-                let sc = s
-                    .effects
-                    .breakage
-                    .as_ref()
-                    .map_or(crate::scene::Breakage::default().critical_strain, |b| {
-                        b.critical_strain
-                    });
-                let frac = 0.5 * mat.youngs_modulus * area * sc * sc;
-                (Some(adh), Some(frac), Some(adh / frac))
-            }
-            None => (None, None, None),
-        };
-        let counts = Counts {
-            fibres: net.fibres(),
-            nodes: n,
-            bonds: topo.len(),
-            fibre_bonds: topo.kind.iter().filter(|k| **k == BondKind::Fibre).count(),
-            crosslink_bonds: topo.crosslink_bonds(),
-            crossovers: s.effects.crosslinks.as_ref().map(|_| topo.crossovers.len()),
-            bonded_crossovers: topo.bonded.len(),
-            grip_nodes: load.grips.as_ref().map_or(0, |g| g.nodes.len()),
-            vdw_pairs: vdw.as_ref().map_or(0, |vd| vd.list_len() / 2),
-            grown_fibres: net.stats.grown,
-            kept_fibres: net.stats.kept,
-        };
-        let derived = Derived {
+        let breaks = s
+            .effects
+            .breakage
+            .as_ref()
+            .filter(|_| s.effects.bonds.is_some())
+            .map(|b| BreakState::new(&topo, b));
+        let load = loading::setup(&net, &s.loading);
+        let mut model = Model {
+            net,
             area,
-            spacing: net.spacing,
-            node_volume: v,
-            node_mass: mat.density * v,
-            micromodulus: mm,
+            volume,
+            mass,
+            topo,
+            breaks,
+            effects: Vec::new(),
+            load,
+            crosslinks: s.effects.crosslinks.is_some(),
+        };
+        let setup = Setup {
+            path: &ls.path,
+            material: &s.material,
+            sections: &s.effects,
+            seed: s.seed,
+            ctx: model.ctx(),
+        };
+        let effects = s.effects.build(&setup)?;
+        model.effects = effects;
+        let x0 = model.net.x0.clone();
+        let (ctx, effects) = model.parts();
+        for e in effects.iter_mut() {
+            e.update(&x0, &ctx);
+        }
+        Ok(model)
+    }
+
+    /// What the effects may read.
+    pub fn ctx(&self) -> Ctx<'_> {
+        Ctx {
+            net: &self.net,
+            volume: &self.volume,
+            mass: &self.mass,
+            topo: &self.topo,
+            breaks: self.breaks.as_ref(),
+        }
+    }
+
+    /// The effects beside what they may read, to call them mutably.
+    pub fn parts(&mut self) -> (Ctx<'_>, &mut [Box<dyn Effect>]) {
+        (
+            Ctx {
+                net: &self.net,
+                volume: &self.volume,
+                mass: &self.mass,
+                topo: &self.topo,
+                breaks: self.breaks.as_ref(),
+            },
+            &mut self.effects,
+        )
+    }
+
+    /// The effect called `name` (see [`Effect::name`]).
+    pub fn effect(&self, name: &str) -> Option<&dyn Effect> {
+        self.effects
+            .iter()
+            .find(|e| e.name() == name)
+            .map(|e| e.as_ref())
+    }
+
+    /// The effect of concrete type `T`, if the scene has it (tests and diagnostics look
+    /// inside an effect; the engine never does).
+    pub fn get<T: Effect>(&self) -> Option<&T> {
+        self.effects
+            .iter()
+            .find_map(|e| (e.as_ref() as &dyn std::any::Any).downcast_ref::<T>())
+    }
+
+    /// As [`Model::get`], mutably.
+    pub fn get_mut<T: Effect>(&mut self) -> Option<&mut T> {
+        self.effects
+            .iter_mut()
+            .find_map(|e| (e.as_mut() as &mut dyn std::any::Any).downcast_mut::<T>())
+    }
+
+    /// Total force on every node at positions `x` (pN), filling `forces`: neighbour lists
+    /// are brought up to date and bonds break as in a time step. Returns whether any effect's
+    /// set of interacting pairs changed.
+    pub fn forces(&mut self, x: &[Vector3<f64>], forces: &mut [Vector3<f64>]) -> bool {
+        forces.iter_mut().for_each(|f| *f = Vector3::zeros());
+        let (ctx, effects) = self.parts();
+        if let Some(br) = ctx.breaks {
+            br.begin_evaluation();
+        }
+        let mut changed = false;
+        for e in effects.iter_mut() {
+            changed |= e.update(x, &ctx);
+        }
+        for e in effects.iter_mut() {
+            e.add_forces(x, &ctx, forces);
+        }
+        for e in effects.iter_mut() {
+            e.after_forces(x, &ctx);
+        }
+        changed
+    }
+
+    /// Energy of each effect at positions `x` (zJ), in effect order.
+    pub fn energies(&self, x: &[Vector3<f64>]) -> Vec<f64> {
+        let ctx = self.ctx();
+        self.effects.iter().map(|e| e.energy(x, &ctx)).collect()
+    }
+
+    /// Energy that irreversible events have taken out of the potentials so far (zJ).
+    pub fn released(&self) -> f64 {
+        let ctx = self.ctx();
+        self.effects.iter().map(|e| e.released(&ctx)).sum()
+    }
+
+    /// Cut-plane force through each effect's terms at `x`, plane 0 (x = 0) or 1 (y = 0).
+    pub fn cut_forces(&self, x: &[Vector3<f64>], plane: usize) -> Vec<Vector3<f64>> {
+        let ctx = self.ctx();
+        self.effects
+            .iter()
+            .map(|e| e.cut_force(x, &ctx, plane))
+            .collect()
+    }
+
+    /// (broken bonds, broken crosslink bonds), when breakage is on.
+    pub fn broken_counts(&self) -> Option<(usize, usize)> {
+        self.breaks.as_ref().map(|br| br.broken_counts(&self.topo))
+    }
+
+    /// Fraction of each node's bonds that are broken (zero without breakage).
+    pub fn damage(&self) -> Vec<f64> {
+        match &self.breaks {
+            Some(br) => br.damage(&self.topo),
+            None => vec![0.0; self.net.nodes()],
+        }
+    }
+
+    /// Counts and effect reports for `perinet check` and the summary, with the time step.
+    pub fn derived(&self, dt_bound: Option<f64>, dt: f64, steps: u64) -> Derived {
+        let t = &self.topo;
+        let counts = Counts {
+            fibres: self.net.fibres(),
+            nodes: self.net.nodes(),
+            bonds: t.len(),
+            fibre_bonds: t.kind.iter().filter(|k| **k == BondKind::Fibre).count(),
+            crosslink_bonds: t.crosslink_bonds(),
+            crossovers: self.crosslinks.then_some(t.crossovers.len()),
+            bonded_crossovers: t.bonded.len(),
+            grip_nodes: self.load.grips.as_ref().map_or(0, |g| g.nodes.len()),
+            grown_fibres: self.net.stats.grown,
+            kept_fibres: self.net.stats.kept,
+        };
+        let mut effects = serde_json::Map::new();
+        for e in &self.effects {
+            effects.extend(e.report());
+        }
+        let (v, m) = (self.volume.first(), self.mass.first());
+        Derived {
+            area: self.area,
+            spacing: self.net.spacing,
+            node_volume: v.copied().unwrap_or(0.0),
+            node_mass: m.copied().unwrap_or(0.0),
             dt_bound,
             dt,
             steps,
-            vdw_adhesion_per_length: adh,
-            fracture_energy_per_length: frac,
-            vdw_strength_number: number,
             counts,
-        };
-        Ok(Model {
-            net,
-            topo,
-            volume,
-            mass,
-            bonds,
-            vdw,
-            load,
-            derived,
-        })
-    }
-
-    /// Total force on every node at positions `x` (pN), filling `forces`. Updates the vdW list
-    /// and the break state as a time step would.
-    pub fn forces(&mut self, x: &[Vector3<f64>], forces: &mut [Vector3<f64>]) {
-        forces.iter_mut().for_each(|f| *f = Vector3::zeros());
-        if let Some(vd) = self.vdw.as_mut() {
-            vd.update(x, self.bonds.as_ref());
-        }
-        if let Some(b) = self.bonds.as_mut() {
-            b.evaluate_into(x, forces);
-        }
-        if let Some(vd) = &self.vdw {
-            vd.add_forces(x, self.bonds.as_ref(), forces);
+            effects,
         }
     }
-}
-
-/// The Silling–Askari bound at positions x (ns): min over nodes of sqrt(2 m_p / Σ_q k_pq), with
-/// k_pq the largest tangent stiffness of each bond and the LJ curvature of each listed vdW pair
-/// at its current distance. None when nothing is stiff.
-pub fn stable_bound(
-    mass: &[f64],
-    bonds: Option<&Bonds>,
-    vdw: Option<&Vdw>,
-    x: &[Vector3<f64>],
-) -> Option<f64> {
-    use rayon::prelude::*;
-    let bound = (0..mass.len())
-        .into_par_iter()
-        .map(|p| {
-            let k = bonds.map_or(0.0, |b| b.node_stiffness(p))
-                + vdw.map_or(0.0, |vd| vd.node_stiffness(x, p));
-            if k > 0.0 {
-                (2.0 * mass[p] / k).sqrt()
-            } else {
-                f64::INFINITY
-            }
-        })
-        .reduce(|| f64::INFINITY, f64::min);
-    bound.is_finite().then_some(bound)
-}
-
-/// Adhesion energy per unit length (zJ/nm, positive) of two parallel straight fibres of node
-/// spacing Δ at their most favourable distance: the minimum over d of −Σ_k w(√(d² + (kΔ)²)) V²/Δ.
-pub fn adhesion_per_length(law: &LjLaw, v: f64, spacing: f64) -> f64 {
-    let per_node = |d: f64| -> f64 {
-        let kmax = (law.cutoff / spacing).ceil() as i64 + 1;
-        (-kmax..=kmax)
-            .map(|k| law.energy((d * d + (k as f64 * spacing).powi(2)).sqrt()))
-            .sum::<f64>()
-            * v
-            * v
-    };
-    let r0 = law.zero_force_distance();
-    let mut best = 0.0f64;
-    let mut d = 0.8 * r0;
-    while d < law.cutoff {
-        best = best.min(per_node(d));
-        d += 1e-3;
-    }
-    -best / spacing
 }

@@ -11,6 +11,7 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
+use perinet::effects::bonds::Bonds;
 
 const SC: f64 = 0.30;
 
@@ -20,8 +21,8 @@ fn setup() -> (perinet::model::Model, f64) {
         &[([0.0; 3], [6.0, 0.0, 0.0], 0.0)],
         "[effects.bonds]\n[effects.breakage]\ncritical_strain = 0.30\n[effects.contact]\nstrain = -0.10\nstiffness = 10.0\n",
     ));
-    let c = m.derived.micromodulus.unwrap().c;
-    let v = m.derived.node_volume;
+    let c = m.get::<Bonds>().unwrap().micromodulus().c;
+    let v = m.volume[0];
     (m, c * v * v)
 }
 
@@ -46,12 +47,11 @@ fn close(got: f64, want: f64) {
 #[test]
 fn bond_breaks_just_past_critical_strain_and_never_heals() {
     let (mut m, cv2) = setup();
-    let b01 = |m: &perinet::model::Model| m.bonds.as_ref().unwrap().between(5, 6).unwrap();
-    let b2 = m.bonds.as_ref().unwrap().between(4, 6).unwrap();
-    let b3 = m.bonds.as_ref().unwrap().between(3, 6).unwrap();
-    let b1 = b01(&m);
-    let broken = |m: &perinet::model::Model| m.bonds.as_ref().unwrap().broken_counts().0;
-    let is = |m: &perinet::model::Model, b| m.bonds.as_ref().unwrap().is_broken(b);
+    let b1 = m.topo.between(5, 6).unwrap();
+    let b2 = m.topo.between(4, 6).unwrap();
+    let b3 = m.topo.between(3, 6).unwrap();
+    let broken = |m: &perinet::model::Model| m.broken_counts().unwrap().0;
+    let is = |m: &perinet::model::Model, b| m.breaks.as_ref().unwrap().is_broken(b);
 
     // Just below s_c: intact, all three bonds pull back.
     let d = SC * (1.0 - 1e-6);
@@ -64,14 +64,14 @@ fn bond_breaks_just_past_critical_strain_and_never_heals() {
     assert!(is(&m, b1) && !is(&m, b2) && !is(&m, b3));
     assert_eq!(broken(&m), 1);
     // Its elastic energy went to `released`, ½ k δ² at the breaking step.
-    let released = m.bonds.as_ref().unwrap().released();
+    let released = m.released();
     close(released, 0.5 * cv2 * d * d);
 
     // Back to a small stretch and to the reference: the broken bond carries nothing.
     close(pull(&mut m, 0.1), -cv2 * 0.1 * (0.5 + 1.0 / 3.0));
     assert_eq!(pull(&mut m, 0.0), 0.0);
     let x0 = m.net.x0.clone();
-    assert_eq!(m.bonds.as_ref().unwrap().energy(&x0), 0.0);
+    assert_eq!(effect_energy(&m, "elastic_zJ", &x0), 0.0);
     // Mild compression (s = −0.05 > −0.10): still nothing from it.
     close(pull(&mut m, -0.05), cv2 * 0.05 * (0.5 + 1.0 / 3.0));
     // Compression past the contact strain: contact acts on the broken bond,

@@ -8,7 +8,6 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
-use perinet::integrate::Simulation;
 use serde_json::Value;
 
 const PI: f64 = std::f64::consts::PI;
@@ -79,7 +78,7 @@ fn check_prints_the_derived_quantities() {
     assert_eq!(c["nodes"], 11);
     assert_eq!(c["fibres"], 1);
     assert_eq!(c["bonds"], 10 + 9 + 8);
-    assert_eq!(c["vdw_pairs"], 0);
+    assert_eq!(d["vdw_pairs"], 0);
 }
 
 fn generate_scene() -> String {
@@ -111,7 +110,7 @@ fn generate_writes_csv_and_vtp_and_the_csv_reads_back() {
     let vtp_out = perinet_ok(dir.path(), &["generate", "net.toml", "--out", "net.vtp"]);
     // Both print the same counts, and they are the library's.
     let m = model(&generate_scene());
-    let cn = &m.derived.counts;
+    let cn = &simulation(&generate_scene()).derived().counts;
     for out in [&csv_out, &vtp_out] {
         assert_eq!(count(out, "fibres"), cn.fibres);
         assert_eq!(count(out, "nodes"), cn.nodes);
@@ -239,14 +238,13 @@ fn run_writes_history_summary_and_a_vtk_series_that_vtk_reads_back() {
 
     // The reference positions, from `generate --out x.csv`.
     perinet_ok(dir.path(), &["generate", "run.toml", "--out", "x.csv"]);
-    let x0 = perinet::io::table::read(&dir.path().join("x.csv"), None)
+    let x0 = perinet::network::table::read(&dir.path().join("x.csv"), None)
         .unwrap()
         .x0;
 
     // The same run through the library, to know the final state exactly (runs are
     // deterministic, see tests/thread_count_determinism.rs).
-    let m = model(&run_scene());
-    let mut sim = Simulation::new(m);
+    let mut sim = simulation(&run_scene());
     while sim.state.step < steps {
         sim.step().unwrap();
     }
@@ -294,7 +292,7 @@ fn run_writes_history_summary_and_a_vtk_series_that_vtk_reads_back() {
     assert!(disp.iter().any(|d| d.abs() > 0.1), "the run moved nothing");
     // Damage is a fraction of broken bonds per node.
     assert!(damage.iter().all(|d| (0.0..=1.0).contains(d)));
-    let broken = sim.model.bonds.as_ref().unwrap().broken_counts().0;
+    let broken = sim.model.broken_counts().unwrap().0;
     assert_eq!(damage.iter().any(|d| *d > 0.0), broken > 0);
     // The first frame is the reference state.
     let first = vtk_f64(&frames[0]["points"]);

@@ -3,7 +3,8 @@
 //! order in dt for velocity Verlet with a trapezoidal power integral) and, with the default
 //! unshifted LJ, the energy jumps of pairs crossing the cut-off.
 
-use perinet::integrate::Simulation;
+mod common;
+use common::*;
 use perinet::model::Model;
 use perinet::scene::LoadedScene;
 use std::path::Path;
@@ -41,9 +42,9 @@ dt_fraction = {dt_fraction}
 fn residual(dt_fraction: f64, shift: bool) -> (f64, f64) {
     let ls = LoadedScene::from_str(&scene(dt_fraction, shift), Path::new("balance.toml")).unwrap();
     let model = Model::build(&ls).unwrap();
-    assert!(model.bonds.as_ref().unwrap().breakage.is_none());
-    let steps = model.derived.steps;
-    let mut sim = Simulation::new(model);
+    assert!(model.breaks.is_none());
+    let mut sim = simulate(&ls, model);
+    let steps = sim.time_step.steps;
     let _ = sim.sample();
     for _ in 0..steps {
         sim.step().unwrap();

@@ -16,6 +16,8 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
+use perinet::effects::bonds::Bonds;
+use perinet::effects::vdw::Vdw;
 use perinet::model::Model;
 
 const H: f64 = 1e-5;
@@ -36,8 +38,10 @@ struct Regimes {
 /// one coordinate by h changes a distance by at most h, so beyond that every stencil stays
 /// on one branch.
 fn regimes(m: &Model, x: &[Vector3<f64>]) -> Regimes {
-    let b = m.bonds.as_ref().unwrap();
-    let ct = b.contact.expect("contact on");
+    let b = m.get::<Bonds>().unwrap();
+    let t = &m.topo;
+    let broken = |k: usize| m.breaks.as_ref().is_some_and(|br| br.is_broken(k));
+    let ct = b.contact().expect("contact on");
     let mut r = Regimes {
         bond_tension: 0,
         bond_compression: 0,
@@ -48,20 +52,20 @@ fn regimes(m: &Model, x: &[Vector3<f64>]) -> Regimes {
         vdw_beyond_cutoff: 0,
         vdw_active_after_break: 0,
     };
-    for (k, &(i, j)) in b.pairs.iter().enumerate() {
+    for (k, &(i, j)) in t.pairs.iter().enumerate() {
         let len = (x[j as usize] - x[i as usize]).norm();
         assert!(
             len > 0.05,
             "bond {k} only {len} nm long: E''' bound of the header fails"
         );
         assert!(
-            b.k[k] * (1.0 + ct.stiffness) < 6500.0,
+            b.stiffness(k) * (1.0 + ct.stiffness) < 6500.0,
             "bond {k} stiffer than assumed"
         );
-        let dr = len - b.r0[k];
-        let onset = ct.strain * b.l_eff[k];
+        let dr = len - t.r0[k];
+        let onset = ct.strain * b.effective_length(k);
         assert!((dr - onset).abs() > 2.0 * H, "bond {k} at the contact kink");
-        if b.is_broken(k) {
+        if broken(k) {
             r.bond_broken += 1;
         }
         if dr < onset {
@@ -72,13 +76,13 @@ fn regimes(m: &Model, x: &[Vector3<f64>]) -> Regimes {
             r.bond_tension += 1;
         }
     }
-    let v = m.vdw.as_ref().unwrap();
+    let v = m.get::<Vdw>().unwrap();
     for (i, j) in v.pairs() {
         let d = (x[j as usize] - x[i as usize]).norm();
         assert!((d - v.law.r_core).abs() > 2.0 * H, "pair at the core kink");
         assert!((d - v.law.cutoff).abs() > 2.0 * H, "pair at the cut-off");
-        if let Some(bond) = b.between(i as usize, j as usize) {
-            if b.is_broken(bond) && d < v.law.cutoff {
+        if let Some(bond) = t.between(i as usize, j as usize) {
+            if broken(bond) && d < v.law.cutoff {
                 r.vdw_active_after_break += 1;
             }
         }
@@ -95,10 +99,9 @@ fn regimes(m: &Model, x: &[Vector3<f64>]) -> Regimes {
 
 /// Σ|term| and the number of terms of the energy sums at x, for the round-off allowance.
 fn energy_terms(m: &Model, x: &[Vector3<f64>]) -> (f64, usize) {
-    let b = m.bonds.as_ref().unwrap();
-    let v = m.vdw.as_ref().unwrap();
+    let v = m.get::<Vdw>().unwrap();
     // Bond terms are all ≥ 0, so their sum is their absolute sum.
-    let bonds = b.energy(x);
+    let bonds = effect_energy(m, "elastic_zJ", x);
     let pairs = v.pairs();
     let vdw_abs: f64 = pairs
         .iter()
@@ -107,7 +110,7 @@ fn energy_terms(m: &Model, x: &[Vector3<f64>]) -> (f64, usize) {
             (v.law.energy((x[j] - x[i]).norm()) * m.volume[i] * m.volume[j]).abs()
         })
         .sum();
-    (bonds + vdw_abs, b.len() + 2 * pairs.len())
+    (bonds + vdw_abs, m.topo.len() + 2 * pairs.len())
 }
 
 fn check_gradient(text: &str, amp: f64, seed: u64) -> Regimes {

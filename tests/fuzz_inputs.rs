@@ -228,7 +228,7 @@ proptest! {
 const VALID_TABLE: &str = "fibre,x,y,z\n0,0,0,0\n0,1,0,0\n0,2,0.1,0\n0,3,0,0\n1,1.5,-1,0.5\n1,1.5,0,0.5\n1,1.5,1,0.5\n2,5,5,5\n";
 
 fn check_table(text: &str) -> Result<(), TestCaseError> {
-    match perinet::io::table::parse(text, Path::new(TABLE), None) {
+    match perinet::network::table::parse(text, Path::new(TABLE), None) {
         Err(e) => {
             let msg = e.to_string();
             prop_assert!(msg.contains(TABLE), "error does not name the file: {msg}");

@@ -26,7 +26,9 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
-use perinet::integrate::{NonFinite, Simulation};
+use perinet::effects::bonds::Bonds;
+use perinet::error::NonFinite;
+use perinet::integrate::Simulation;
 use perinet::model::Model;
 
 /// √(E/ρ) for E = 1500 MPa, ρ = 1.1 ag/nm³ (nm/ns).
@@ -110,16 +112,16 @@ fn watch(
         max_ke: first.kinetic_zJ,
         max_work: 0.0,
         broken: 0,
-        bonds: sim.model.bonds.as_ref().map_or(0, |b| b.len()),
+        bonds: sim.model.topo.len(),
         dt: sim.dt,
         f_crit: 0.0,
         k_max: 0.0,
     };
-    if let (Some(b), Some(sc)) = (sim.model.bonds.as_ref(), fibre_sc) {
+    if let (Some(b), Some(sc)) = (sim.model.get::<Bonds>(), fibre_sc) {
         for k in 0..b.len() {
             let crit = sim.model.topo.crit[k].unwrap_or(sc);
-            w.f_crit = w.f_crit.max(b.k[k] * crit * b.l_eff[k]);
-            w.k_max = w.k_max.max(b.k[k]);
+            w.f_crit = w.f_crit.max(b.stiffness(k) * crit * b.effective_length(k));
+            w.k_max = w.k_max.max(b.stiffness(k));
         }
     }
     for s in 1..=steps {
@@ -137,7 +139,7 @@ fn watch(
             if r.grip_work_zJ.abs() > w.max_work.abs() {
                 w.max_work = r.grip_work_zJ;
             }
-            w.broken = r.broken_bonds;
+            w.broken = r.broken.map_or(0, |b| b.0 as usize);
         }
     }
     Ok(w)
@@ -162,7 +164,7 @@ fn closest_foreign_pair(m: &Model) -> f64 {
 }
 
 fn sim(text: &str) -> Simulation {
-    Simulation::new(model(text))
+    simulation(text)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -278,7 +280,7 @@ fn table_sim(dir: &std::path::Path, text: &str) -> Simulation {
     let path = dir.join("scene.toml");
     std::fs::write(&path, text).unwrap();
     let ls = perinet::scene::LoadedScene::from_file(&path).unwrap();
-    Simulation::new(Model::build(&ls).unwrap_or_else(|e| panic!("{e}")))
+    Simulation::from_scene(&ls).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
@@ -298,8 +300,8 @@ fn nodes_at_nearly_zero_distance_stay_sane() {
             "near-zero [{}]: dt {:.3e} ns, bonds {}, crosslink bonds {}, {w:?}",
             effects.replace('\n', " "),
             s.dt,
-            s.model.derived.counts.bonds,
-            s.model.derived.counts.crosslink_bonds
+            s.derived().counts.bonds,
+            s.derived().counts.crosslink_bonds
         );
         w.assert_sane(effects, 1.0);
     }
@@ -418,7 +420,7 @@ fn step_at_099_of_the_bound_keeps_energy_bounded() {
                 "[effects.bonds]\n{contact}[effects.crosslinks]\n[effects.vdw]\nshift = true\n[loading]\nmode = \"none\"\n[run]\ndt_fraction = 0.99\nduration = 100.0\n"
             ),
         ));
-        let bound = s.model.derived.dt_bound.unwrap();
+        let bound = s.time_step.bound.unwrap();
         assert!((s.dt - 0.99 * bound).abs() < 1e-15);
         s.state.x = displaced(&s.model.net.x0, 0.05, 17);
         let mut f = vec![Vector3::zeros(); s.state.x.len()];
@@ -473,8 +475,8 @@ duration = 10.0
     eprintln!(
         "vdW ×100: dt {:.3e} ns (bound {:.3e}), vdW number {:.3}, {w:?}",
         s.dt,
-        s.model.derived.dt_bound.unwrap(),
-        s.model.derived.vdw_strength_number.unwrap()
+        s.time_step.bound.unwrap(),
+        s.derived().effects["vdw_strength_number"].as_f64().unwrap()
     );
     w.assert_sane("vdW x100", 1.0);
 }
@@ -513,7 +515,7 @@ duration = 10.0
 "#,
     );
     let mut s = sim(&text);
-    let c = s.model.derived.counts.clone();
+    let c = s.derived().counts;
     let w = watch(&mut s, 2000, 10, Some(0.3)).unwrap_or_else(|b| panic!("{b:?}"));
     eprintln!(
         "dense cluster: {} nodes, {} crossovers, {} crosslink bonds, dt {:.3e} ns, {w:?}",
@@ -554,9 +556,9 @@ fn the_driver_stops_a_non_finite_run_and_writes_last_good_vtp() {
         8,
         "[effects.bonds]\n[effects.vdw]\n[loading]\nmode = \"uniaxial\"\ngrip_width = 5.0\n",
     );
-    let bound = model(&format!("{base}[run]\nduration = 10.0\n"))
-        .derived
-        .dt_bound
+    let bound = simulation(&format!("{base}[run]\nduration = 10.0\n"))
+        .time_step
+        .bound
         .unwrap();
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(
@@ -582,7 +584,7 @@ fn the_driver_stops_a_non_finite_run_and_writes_last_good_vtp() {
     ] {
         assert!(stderr.contains(frag), "{frag:?} missing:\n{stderr}");
     }
-    let effect = ["bonds", "vdw", "position (integration)"]
+    let effect = ["bond", "vdw", "position (integration)"]
         .into_iter()
         .find(|e| stderr.contains(&format!(", {e};")));
     assert!(effect.is_some(), "no effect named:\n{stderr}");

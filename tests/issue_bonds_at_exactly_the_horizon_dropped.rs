@@ -42,12 +42,7 @@ fn calibration_holds_for_a_fibre_off_the_axes() {
         let x: Vec<Vector3<f64>> = m.net.x0.iter().map(|p| p * (1.0 + eps)).collect();
         let mut f = vec![Vector3::zeros(); x.len()];
         m.forces(&x, &mut f);
-        let axial = m
-            .bonds
-            .as_ref()
-            .unwrap()
-            .cut_force(&x, 0)
-            .dot(&e.normalize());
+        let axial = m.cut_forces(&x, 0)[0].dot(&e.normalize());
         if (axial / want - 1.0).abs() > 0.005 {
             bad.push((spacing, axial / want));
         }

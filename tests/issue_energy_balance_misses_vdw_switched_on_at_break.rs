@@ -24,7 +24,6 @@
 mod common;
 
 use common::*;
-use perinet::integrate::Simulation;
 
 #[test]
 fn energy_balance_closes_when_crosslinks_release_vdw_pairs() {
@@ -45,15 +44,14 @@ velocity = 3.0
 duration = 2.0
 "#,
     );
-    let m = model(&text);
-    let steps = m.derived.steps;
-    let mut sim = Simulation::new(m);
+    let mut sim = simulation(&text);
+    let steps = sim.time_step.steps;
     sim.sample();
     for _ in 0..steps {
         sim.step().unwrap();
     }
     let row = sim.sample();
-    assert!(row.broken_crosslinks > 100);
+    assert!(row.broken.unwrap().1 > 100);
     // The same scene with exclude_always closes to 0.9 %; allow twice that.
     assert!(
         row.energy_residual_zJ.abs() <= 0.02 * row.grip_work_zJ,

@@ -28,7 +28,7 @@ fn straight_fibre_of_101_nodes_along_x() {
     );
     let m = model(&text); // panics inside the bond search
     assert_eq!(m.net.nodes(), 101);
-    assert_eq!(m.bonds.as_ref().unwrap().len(), 100 + 99 + 98);
+    assert_eq!(m.topo.len(), 100 + 99 + 98);
 }
 
 #[test]

@@ -9,7 +9,7 @@
 mod common;
 
 use common::*;
-use perinet::model::Model;
+use perinet::integrate::Simulation;
 use perinet::scene::LoadedScene;
 use std::path::Path;
 
@@ -35,11 +35,8 @@ fn write(dir: &Path, gap: f64, rest: &str) -> std::path::PathBuf {
 
 fn refusal(path: &Path) -> String {
     let ls = LoadedScene::from_file(path).unwrap();
-    match Model::build(&ls) {
-        Ok(m) => panic!(
-            "built with dt {} ns and {} steps",
-            m.derived.dt, m.derived.steps
-        ),
+    match Simulation::from_scene(&ls) {
+        Ok(s) => panic!("built with dt {} ns and {} steps", s.dt, s.time_step.steps),
         Err(e) => e.to_string(),
     }
 }
@@ -64,8 +61,8 @@ fn coincident_nodes_under_raw_lj_are_refused_not_run_forever() {
     for gap in [0.0, 1e-6] {
         let path = write(dir.path(), gap, "[effects.vdw]\n");
         let ls = LoadedScene::from_file(&path).unwrap();
-        let m = Model::build(&ls).unwrap();
-        assert!(m.derived.dt > 1e-3, "{}", m.derived.dt);
+        let s = Simulation::from_scene(&ls).unwrap();
+        assert!(s.dt > 1e-3, "{}", s.dt);
     }
 }
 

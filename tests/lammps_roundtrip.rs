@@ -2,6 +2,8 @@
 //! from `data.perinet` and must rebuild the same model bit for bit (positions, fibres, faces,
 //! spacing, bonds, spring constants, critical strains). Needs no LAMMPS.
 
+use perinet::effects::bonds::Bonds;
+use perinet::integrate::stable::choose;
 use perinet::io::lammps::{self, DeckKind, ExportOptions};
 use perinet::model::Model;
 use perinet::scene::LoadedScene;
@@ -31,14 +33,16 @@ fn exported_scene_rebuilds_the_same_model() {
         assert_eq!(a.net.spacing.to_bits(), b.net.spacing.to_bits());
         assert_eq!(a.topo.pairs, b.topo.pairs, "{case}: bonds");
         assert_eq!(a.topo.crit, b.topo.crit, "{case}: critical strains");
-        let (ba, bb) = (a.bonds.as_ref().unwrap(), b.bonds.as_ref().unwrap());
-        assert_eq!(ba.k, bb.k);
+        let (ba, bb) = (a.get::<Bonds>().unwrap(), b.get::<Bonds>().unwrap());
+        let k = |m: &Bonds| (0..m.len()).map(|i| m.stiffness(i)).collect::<Vec<f64>>();
+        assert_eq!(k(ba), k(bb));
         assert_eq!(
             a.load.velocity, b.load.velocity,
             "{case}: initial velocities"
         );
-        assert_eq!(a.derived.dt.to_bits(), b.derived.dt.to_bits());
-        assert_eq!(a.derived.steps, b.derived.steps);
+        let (sa, sb) = (choose(&ls, &a).unwrap(), choose(&back, &b).unwrap());
+        assert_eq!(sa.dt.to_bits(), sb.dt.to_bits());
+        assert_eq!(sa.steps, sb.steps);
     }
 }
 

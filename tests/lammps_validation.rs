@@ -9,6 +9,7 @@
 //! `scripts/test.sh` and CI install them.
 
 use nalgebra::Vector3;
+use perinet::effects::vdw::Vdw;
 use perinet::integrate::Simulation;
 use perinet::io::lammps::{self, DeckKind, ExportOptions};
 use perinet::model::Model;
@@ -266,13 +267,43 @@ fn read_energies(path: &Path) -> HashMap<String, Vec<f64>> {
         .collect()
 }
 
-/// history.txt rows: step, F_x, F_y, elastic, vdW, kinetic, bonds.
-fn read_history(path: &Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(path)
-        .unwrap()
+/// history.txt rows as [step, F_x, F_y, potential energy (every `*_zJ` column but the
+/// kinetic one), kinetic, bonds], read by the names of its title line.
+fn read_history(path: &Path) -> Vec<[f64; 6]> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let title: Vec<&str> = text
         .lines()
+        .find(|l| l.starts_with('#'))
+        .expect("title line")
+        .trim_start_matches('#')
+        .split_whitespace()
+        .collect();
+    let col = |name: &str| title.iter().position(|t| *t == name).unwrap();
+    let potential: Vec<usize> = title
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| t.ends_with("_zJ") && **t != "kinetic_zJ")
+        .map(|(k, _)| k)
+        .collect();
+    let (fx, fy, ke, bonds) = (
+        col("force_x_pN"),
+        col("force_y_pN"),
+        col("kinetic_zJ"),
+        col("bonds"),
+    );
+    text.lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| l.split_whitespace().map(|t| t.parse().unwrap()).collect())
+        .map(|l| {
+            let r: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
+            [
+                r[0],
+                r[fx],
+                r[fy],
+                potential.iter().map(|&k| r[k]).sum(),
+                r[ke],
+                r[bonds],
+            ]
+        })
         .collect()
 }
 
@@ -314,20 +345,19 @@ fn rel(a: f64, b: f64) -> f64 {
 /// Closest pair of nodes of different fibres that LJ acts on (not crosslink-bonded) at `x`,
 /// among the pairs of the vdW Verlet list (which holds every pair within cutoff + skin).
 fn min_lj_distance(model: &Model, x: &[Vector3<f64>]) -> f64 {
-    let Some(vd) = &model.vdw else {
+    let Some(vd) = model.get::<Vdw>() else {
         return f64::INFINITY;
     };
+    let t = &model.topo;
+    let broken = |k: usize| model.breaks.as_ref().is_some_and(|b| b.is_broken(k));
     let mut best = f64::INFINITY;
     for (i, j) in vd.pairs() {
         let (i, j) = (i as usize, j as usize);
-        {
-            let bonded = model.bonds.as_ref().is_some_and(|b| {
-                b.between(i, j)
-                    .is_some_and(|k| b.kind[k] == BondKind::Crosslink && !b.is_broken(k))
-            });
-            if !bonded {
-                best = best.min((x[i] - x[j]).norm());
-            }
+        let bonded = t
+            .between(i, j)
+            .is_some_and(|k| t.kind[k] == BondKind::Crosslink && !broken(k));
+        if !bonded {
+            best = best.min((x[i] - x[j]).norm());
         }
     }
     best
@@ -335,7 +365,7 @@ fn min_lj_distance(model: &Model, x: &[Vector3<f64>]) -> f64 {
 
 /// LJ pairs must stay above perinet's capped core for the two codes to be comparable.
 fn core_row(report: &mut Report, case: &str, model: &Model, x: &[Vector3<f64>]) {
-    if let Some(vd) = &model.vdw {
+    if let Some(vd) = model.get::<Vdw>() {
         let core = vd.law.r_core;
         if core > 0.0 {
             let d = min_lj_distance(model, x);
@@ -385,20 +415,12 @@ fn forces_case(report: &mut Report, work: &Path, case: &str, label: &str) {
             "",
         );
         let e = read_energies(&dir.join(lammps::ENERGIES_FILE));
-        if let Some(b) = &model.bonds {
+        for (effect, energy) in model.effects.iter().zip(model.energies(&x)) {
+            let column = effect.energy_column();
             report.row(
                 &name,
-                "elastic_zJ (ebond): relative",
-                rel(b.energy(&x), e["elastic_zJ"][0]),
-                ENERGY_TOL,
-                "",
-            );
-        }
-        if let Some(vd) = &model.vdw {
-            report.row(
-                &name,
-                "vdw_zJ (evdwl): relative",
-                rel(vd.energy(&x, model.bonds.as_ref()), e["vdw_zJ"][0]),
+                &format!("{column}: relative"),
+                rel(energy, e[column][0]),
                 ENERGY_TOL,
                 "",
             );
@@ -407,13 +429,10 @@ fn forces_case(report: &mut Report, work: &Path, case: &str, label: &str) {
         let mut p = Vec::new();
         let mut l = Vec::new();
         for (plane, key) in [(0, "cut_force_x0_pN"), (1, "cut_force_y0_pN")] {
-            let mut c = Vector3::zeros();
-            if let Some(b) = &model.bonds {
-                c += b.cut_force(&x, plane);
-            }
-            if let Some(vd) = &model.vdw {
-                c += vd.cut_force(&x, model.bonds.as_ref(), plane);
-            }
+            let c = model
+                .cut_forces(&x, plane)
+                .into_iter()
+                .fold(Vector3::zeros(), |a, b| a + b);
             p.push(c);
             l.push(Vector3::from_column_slice(&e[key]));
         }
@@ -432,26 +451,34 @@ fn forces_case(report: &mut Report, work: &Path, case: &str, label: &str) {
 struct PerinetRun {
     /// Positions at each dump step.
     frames: Vec<(u64, Vec<Vector3<f64>>)>,
-    /// step, F_x, F_y, elastic, vdW, kinetic, broken bonds at each history step.
-    history: Vec<(u64, [f64; 5], usize)>,
+    /// step, [F_x, F_y, potential energy, kinetic], broken bonds at each history step.
+    history: Vec<(u64, [f64; 4], usize)>,
     /// Broken bonds (1-based atom id pairs) at each dump step.
     broken: Vec<(u64, BTreeSet<(u64, u64)>)>,
     model_bonds: Vec<(u64, u64)>,
     min_lj: f64,
 }
 
-fn perinet_run(model: Model, steps: u64, dump_every: u64, thermo_every: u64) -> PerinetRun {
-    let mut sim = Simulation::new(model);
+fn perinet_run(
+    ls: &LoadedScene,
+    model: Model,
+    steps: u64,
+    dump_every: u64,
+    thermo_every: u64,
+) -> PerinetRun {
+    let step = perinet::integrate::stable::choose(ls, &model).unwrap();
+    let mut sim = Simulation::new(model, step);
     let mut run = PerinetRun {
         frames: Vec::new(),
         history: Vec::new(),
         broken: Vec::new(),
-        model_bonds: sim.model.bonds.as_ref().map_or_else(Vec::new, |b| {
-            b.pairs
-                .iter()
-                .map(|&(i, j)| (i as u64 + 1, j as u64 + 1))
-                .collect()
-        }),
+        model_bonds: sim
+            .model
+            .topo
+            .pairs
+            .iter()
+            .map(|&(i, j)| (i as u64 + 1, j as u64 + 1))
+            .collect(),
         min_lj: f64::INFINITY,
     };
     loop {
@@ -463,24 +490,24 @@ fn perinet_run(model: Model, steps: u64, dump_every: u64, thermo_every: u64) -> 
                 [
                     r.force_x_pN,
                     r.force_y_pN,
-                    r.elastic_zJ,
-                    r.vdw_zJ,
+                    r.energies_zJ.iter().sum(),
                     r.kinetic_zJ,
                 ],
-                r.broken_bonds,
+                r.broken.map_or(0, |b| b.0 as usize),
             ));
         }
         if s.is_multiple_of(dump_every) {
             run.frames.push((s, sim.state.x.clone()));
-            if let Some(b) = &sim.model.bonds {
+            if let Some(b) = &sim.model.breaks {
+                let pairs = &sim.model.topo.pairs;
                 let set = (0..b.len())
                     .filter(|&k| b.is_broken(k))
-                    .map(|k| (b.pairs[k].0 as u64 + 1, b.pairs[k].1 as u64 + 1))
+                    .map(|k| (pairs[k].0 as u64 + 1, pairs[k].1 as u64 + 1))
                     .collect();
                 run.broken.push((s, set));
             }
         }
-        if sim.model.vdw.is_some() {
+        if sim.model.get::<Vdw>().is_some() {
             run.min_lj = run.min_lj.min(min_lj_distance(&sim.model, &sim.state.x));
         }
         if s == steps {
@@ -493,7 +520,7 @@ fn perinet_run(model: Model, steps: u64, dump_every: u64, thermo_every: u64) -> 
 
 struct LammpsRun {
     frames: Vec<(u64, Vec<Vector3<f64>>)>,
-    history: Vec<Vec<f64>>,
+    history: Vec<[f64; 6]>,
     broken: Vec<(u64, BTreeSet<(u64, u64)>)>,
 }
 
@@ -582,7 +609,7 @@ fn compare_runs(
         POSITION_TOL,
         " nm",
     );
-    let ph: HashMap<u64, &(u64, [f64; 5], usize)> = p.history.iter().map(|h| (h.0, h)).collect();
+    let ph: HashMap<u64, &(u64, [f64; 4], usize)> = p.history.iter().map(|h| (h.0, h)).collect();
     let fmax = p
         .history
         .iter()
@@ -595,9 +622,9 @@ fn compare_runs(
             continue;
         };
         df = df.max((h.1[0] - row[1]).abs().max((h.1[1] - row[2]).abs()) / fmax);
-        de = de.max(rel(h.1[2] + h.1[3], row[3] + row[4]));
-        dk = dk.max(rel(h.1[4], row[5]));
-        let broken_l = nbonds - row[6] as usize;
+        de = de.max(rel(h.1[2], row[3]));
+        dk = dk.max(rel(h.1[3], row[4]));
+        let broken_l = nbonds - row[5] as usize;
         db = db.max(h.2.abs_diff(broken_l));
     }
     report.row(
@@ -609,7 +636,7 @@ fn compare_runs(
     );
     report.row(
         name,
-        "potential energy history (elastic + vdW): relative",
+        "potential energy history (all effects): relative",
         de,
         history_tol,
         "",
@@ -647,7 +674,7 @@ fn compare_runs(
         let first_l = l
             .history
             .iter()
-            .find(|r| (r[6] as usize) < nbonds)
+            .find(|r| (r[5] as usize) < nbonds)
             .map(|r| r[0] as u64);
         let (fp, fl) = (
             first_p.expect("perinet breaks a bond"),
@@ -679,10 +706,10 @@ fn trajectory_case(
     let sub = format!("{case}_run{ranks}");
     let (dir, ls) = stage(work, case, &sub);
     let model = Model::build(&ls).unwrap();
-    let breakage = model.bonds.as_ref().is_some_and(|b| b.breakage.is_some());
+    let breakage = model.breaks.is_some();
     let (dump_every, thermo_every) = if breakage { (20, 1) } else { (100, 10) };
     let pm = Model::build(&ls).unwrap();
-    let p = perinet_run(pm, steps, dump_every, thermo_every);
+    let p = perinet_run(&ls, pm, steps, dump_every, thermo_every);
     let l = lammps_run(
         &dir,
         &ls,
@@ -698,7 +725,7 @@ fn trajectory_case(
     } else {
         label.to_string()
     };
-    if let Some(vd) = &model.vdw {
+    if let Some(vd) = model.get::<Vdw>() {
         if vd.law.r_core > 0.0 {
             report.row(
                 &name,

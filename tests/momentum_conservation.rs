@@ -14,6 +14,8 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
+use perinet::effects::bonds::Bonds;
+use perinet::effects::vdw::Vdw;
 
 #[test]
 fn internal_forces_sum_to_zero() {
@@ -33,17 +35,20 @@ duration = 0.1
     let x = displaced(&m.net.x0, 0.2, 99);
     let mut f = vec![Vector3::zeros(); x.len()];
     m.forces(&x, &mut f);
-    let b = m.bonds.as_ref().unwrap();
-    let v = m.vdw.as_ref().unwrap();
-    assert!(b.broken_counts().0 > 0, "the state should break some bonds");
+    let b = m.get::<Bonds>().unwrap();
+    let v = m.get::<Vdw>().unwrap();
+    assert!(
+        m.broken_counts().unwrap().0 > 0,
+        "the state should break some bonds"
+    );
 
     let n = x.len();
     let mut terms = vec![0usize; n];
     let mut s = 0.0;
-    for (k, &(i, j)) in b.pairs.iter().enumerate() {
+    for (k, &(i, j)) in m.topo.pairs.iter().enumerate() {
         terms[i as usize] += 1;
         terms[j as usize] += 1;
-        s += 2.0 * b.force(k, &x).norm();
+        s += 2.0 * b.force(k, &x, m.breaks.as_ref()).norm();
     }
     for (i, j) in v.pairs() {
         let (i, j) = (i as usize, j as usize);

@@ -12,6 +12,7 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
+use perinet::effects::vdw::Vdw;
 use perinet::neighbours::{pairs_within, pairs_within_brute};
 use perinet::network::topology::BondKind;
 use perinet::scene::BondedPairs;
@@ -117,12 +118,12 @@ fn verlet_list_matches(rule: &str, breakage: bool) -> (usize, usize) {
     let mut crosslinked = 0;
     for (state, x) in [("reference", m.net.x0.clone()), ("displaced", x1)] {
         let mut f = vec![Vector3::zeros(); x.len()];
-        let before = m.vdw.as_ref().unwrap().rebuilds;
+        let before = m.get::<Vdw>().unwrap().rebuilds;
         m.forces(&x, &mut f);
         if state == "displaced" {
-            assert_eq!(m.vdw.as_ref().unwrap().rebuilds, before + 1, "no rebuild");
+            assert_eq!(m.get::<Vdw>().unwrap().rebuilds, before + 1, "no rebuild");
         }
-        let b = m.bonds.as_ref().unwrap();
+        let b = &m.topo;
         let xl: BTreeSet<(u32, u32)> = b
             .pairs
             .iter()
@@ -130,7 +131,7 @@ fn verlet_list_matches(rule: &str, breakage: bool) -> (usize, usize) {
             .filter(|(_, k)| **k == BondKind::Crosslink)
             .map(|(p, _)| *p)
             .collect();
-        let v = m.vdw.as_ref().unwrap();
+        let v = m.get::<Vdw>().unwrap();
         let excluded = match v.rule {
             BondedPairs::Include => false,
             BondedPairs::ExcludeAlways => true,

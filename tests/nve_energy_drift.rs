@@ -18,7 +18,6 @@
 mod common;
 
 use common::*;
-use perinet::integrate::Simulation;
 
 fn scene_text() -> String {
     small_network(
@@ -46,9 +45,8 @@ struct Excursion {
 
 /// Runs `steps` steps at dt = fraction · dt_bound from a deformed state at rest.
 fn run(fraction: f64, steps: u64) -> Excursion {
-    let m = model(&scene_text());
-    let bound = m.derived.dt_bound.expect("bonds bound the step");
-    let mut sim = Simulation::new(m);
+    let mut sim = simulation(&scene_text());
+    let bound = sim.time_step.bound.expect("bonds bound the step");
     sim.dt = fraction * bound;
     sim.state.x = displaced(&sim.model.net.x0, 0.05, 17);
     sim.model.forces(&sim.state.x, &mut sim.state.f);
@@ -58,7 +56,7 @@ fn run(fraction: f64, steps: u64) -> Excursion {
     for _ in 0..steps {
         sim.step().expect("finite");
         let row = sim.sample();
-        assert_eq!(row.broken_bonds, 0);
+        assert_eq!(row.broken.map_or(0, |b| b.0), 0);
         de.push(total_energy(&row) - e0);
         ke += row.kinetic_zJ;
     }

@@ -7,6 +7,8 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
+use perinet::effects::bonds::Bonds;
+use perinet::effects::vdw::Vdw;
 use perinet::integrate::Simulation;
 
 fn bonds_only() -> String {
@@ -18,41 +20,45 @@ fn bonds_only() -> String {
 
 #[test]
 fn a_scene_without_vdw_builds_no_neighbour_structure() {
-    let m = model(&bonds_only());
-    assert!(m.vdw.is_none());
-    assert_eq!(m.derived.counts.vdw_pairs, 0);
-    assert!(m.derived.vdw_strength_number.is_none());
-    let mut s = Simulation::new(m);
+    let mut s = simulation(&bonds_only());
+    let names: Vec<&str> = s.model.effects.iter().map(|e| e.name()).collect();
+    assert_eq!(names, ["bond"], "only the bonds are built");
+    assert!(s.model.get::<Vdw>().is_none());
+    let d = serde_json::to_value(s.derived()).unwrap();
+    assert!(d.get("vdw_strength_number").is_none() && d.get("vdw_pairs").is_none());
     for _ in 0..10 {
         s.step().unwrap();
     }
-    let r = s.sample();
-    assert_eq!((r.vdw_pairs, r.neighbour_rebuilds, r.vdw_zJ), (0, 0, 0.0));
-    assert_eq!(r.force_x_vdw_pN, 0.0);
+    // Nor does the history carry vdW columns.
+    let cols = s.columns().names();
+    assert!(
+        cols.iter()
+            .all(|c| !c.contains("vdw") && !c.contains("rebuild")),
+        "{cols:?}"
+    );
     // The same network with vdW does build one.
-    let with = model(&bonds_only().replace("[loading]", "[effects.vdw]\n[loading]"));
-    assert!(with.vdw.is_some() && with.derived.counts.vdw_pairs > 0);
+    let with = simulation(&bonds_only().replace("[loading]", "[effects.vdw]\n[loading]"));
+    assert!(with.model.get::<Vdw>().is_some_and(|v| v.list_len() > 0));
+    assert!(with.columns().names().contains(&"vdw_pairs".to_string()));
 }
 
 #[test]
 fn a_scene_without_breakage_keeps_no_break_bookkeeping() {
-    let m = model(&bonds_only());
-    let b = m.bonds.as_ref().unwrap();
-    assert!(b.breakage.is_none(), "break flags exist");
-    assert!(b.contact.is_none());
+    let mut s: Simulation = simulation(&bonds_only());
+    assert!(s.model.breaks.is_none(), "break flags exist");
+    let b = s.model.get::<Bonds>().unwrap();
+    assert!(b.critical_stretch(0).is_infinite());
+    assert!(b.contact().is_none());
     // (The topology still draws a critical strain per crosslink — `topo.crit` — whether or
     // not breakage is on; the bonds ignore it. Observed, not asserted.)
-    let mut s = Simulation::new(m);
     for _ in 0..10 {
         s.step().unwrap();
     }
-    let c = s.checkpoint(0, &[], &[]);
+    let c = s.checkpoint(0, &Default::default(), &[]);
     assert!(c.broken.is_empty() && c.released.is_empty());
     let r = s.sample();
-    assert_eq!(
-        (r.broken_bonds, r.broken_crosslinks, r.released_zJ),
-        (0, 0, 0.0)
-    );
+    assert_eq!((r.broken, r.released_zJ), (None, 0.0));
+    assert!(!s.columns().names().contains(&"broken_bonds".to_string()));
 }
 
 /// The non-breaking kernel: a two-node fibre stretched to 10× its length (strain 9, 30× the
@@ -64,8 +70,8 @@ fn the_bonds_only_kernel_never_breaks() {
         &[([0.0; 3], [1.0, 0.0, 0.0], 0.0)],
         "[effects.bonds]\n[run]\nduration = 1.0\n",
     ));
-    assert_eq!(m.bonds.as_ref().unwrap().len(), 1);
-    let k = m.bonds.as_ref().unwrap().k[0];
+    assert_eq!(m.topo.len(), 1);
+    let k = m.get::<Bonds>().unwrap().stiffness(0);
     let x = vec![Vector3::zeros(), Vector3::new(10.0, 0.0, 0.0)];
     let mut f = vec![Vector3::zeros(); 2];
     for _ in 0..3 {
@@ -81,5 +87,5 @@ fn the_bonds_only_kernel_never_breaks() {
     ));
     mb.forces(&x, &mut f);
     assert_eq!(f[0], Vector3::zeros());
-    assert_eq!(mb.bonds.as_ref().unwrap().broken_counts().0, 1);
+    assert_eq!(mb.broken_counts().unwrap().0, 1);
 }

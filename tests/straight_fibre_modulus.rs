@@ -50,7 +50,7 @@ fn cut_force(text: &str, eps: f64) -> f64 {
         .collect();
     let mut f = vec![Vector3::zeros(); x.len()];
     m.forces(&x, &mut f);
-    let c = m.bonds.as_ref().unwrap().cut_force(&x, 0);
+    let c = m.cut_forces(&x, 0)[0];
     assert!(
         c.y.abs() < 1e-12 && c.z.abs() < 1e-12,
         "off-axis cut force {c:?}"

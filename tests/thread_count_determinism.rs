@@ -11,7 +11,7 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
-use perinet::integrate::{with_threads, Simulation};
+use perinet::integrate::with_threads;
 use perinet::measure::HistoryRow;
 
 fn scene_text() -> String {
@@ -44,28 +44,31 @@ fn bits3(v: &[Vector3<f64>]) -> Vec<[u64; 3]> {
 
 /// Every field of a history row, floats as bit patterns.
 fn row_bits(r: &HistoryRow) -> Vec<u64> {
-    vec![
+    let mut b = vec![
         r.step,
         r.time_ns.to_bits(),
         r.strain.to_bits(),
         r.force_x_pN.to_bits(),
         r.force_y_pN.to_bits(),
-        r.force_x_bond_pN.to_bits(),
-        r.force_x_vdw_pN.to_bits(),
-        r.force_y_bond_pN.to_bits(),
-        r.force_y_vdw_pN.to_bits(),
+    ];
+    b.extend(
+        r.parts_x_pN
+            .iter()
+            .chain(&r.parts_y_pN)
+            .map(|v| v.to_bits()),
+    );
+    b.extend([
         r.work_zJ.to_bits(),
         r.grip_work_zJ.to_bits(),
         r.kinetic_zJ.to_bits(),
-        r.elastic_zJ.to_bits(),
-        r.vdw_zJ.to_bits(),
-        r.released_zJ.to_bits(),
-        r.energy_residual_zJ.to_bits(),
-        r.broken_bonds as u64,
-        r.broken_crosslinks as u64,
-        r.vdw_pairs as u64,
-        r.neighbour_rebuilds,
-    ]
+    ]);
+    b.extend(r.energies_zJ.iter().map(|v| v.to_bits()));
+    b.extend([r.released_zJ.to_bits(), r.energy_residual_zJ.to_bits()]);
+    if let Some((x, y)) = r.broken {
+        b.extend([x, y]);
+    }
+    b.extend(&r.counters);
+    b
 }
 
 struct Outcome {
@@ -80,10 +83,9 @@ struct Outcome {
 
 fn run_with(threads: usize) -> Outcome {
     with_threads(threads, || {
-        let m = model(&scene_text());
-        let x0 = bits3(&m.net.x0);
-        let steps = m.derived.steps;
-        let mut sim = Simulation::new(m);
+        let mut sim = simulation(&scene_text());
+        let x0 = bits3(&sim.model.net.x0);
+        let steps = sim.time_step.steps;
         let mut rows = vec![row_bits(&sim.sample())];
         let mut last = sim.sample();
         for s in 1..=steps {
@@ -125,9 +127,11 @@ fn history_and_state_identical_for_one_and_two_threads() {
     let two = run_with(2);
     assert_eq!((one.threads, two.threads), (1, 2));
     // The run exercised what it should: bonds broke, crosslinks too, the list was rebuilt.
-    assert!(one.last.broken_bonds > 100, "{}", one.last.broken_bonds);
-    assert!(one.last.broken_crosslinks > 0);
-    assert!(one.last.neighbour_rebuilds > 2);
+    let (broken, broken_xl) = one.last.broken.unwrap();
+    assert!(broken > 100, "{broken}");
+    assert!(broken_xl > 0);
+    // The last counter is the vdW list's rebuild count (see the vdW effect's columns).
+    assert!(*one.last.counters.last().unwrap() > 2);
     assert!(
         one.x.len() > 4096,
         "{} nodes: loops would not split",

@@ -7,6 +7,7 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
+use perinet::effects::vdw::Vdw;
 use perinet::model::Model;
 
 fn two_nodes() -> Model {
@@ -30,8 +31,8 @@ fn at(m: &mut Model, p0: Vector3<f64>, p1: Vector3<f64>) -> [Vector3<f64>; 2] {
 fn lj(m: &Model, p0: Vector3<f64>, p1: Vector3<f64>) -> Vector3<f64> {
     let d = p1 - p0;
     let r = d.norm();
-    let v = m.derived.node_volume;
-    d / r * m.vdw.as_ref().unwrap().law.de_dr(r) * v * v
+    let v = m.volume[0];
+    d / r * m.get::<Vdw>().unwrap().law.de_dr(r) * v * v
 }
 
 #[test]
@@ -48,18 +49,18 @@ fn pair_acts_again_after_its_nodes_separate_and_return() {
     );
     assert!((f_near[0] - lj(&m, p0, near)).norm() <= 1e-13 * f_near[0].norm());
     assert_eq!(f_near[1], -f_near[0]);
-    assert_eq!(m.vdw.as_ref().unwrap().pairs(), vec![(0, 1)]);
+    assert_eq!(m.get::<Vdw>().unwrap().pairs(), vec![(0, 1)]);
 
-    let builds = m.vdw.as_ref().unwrap().rebuilds;
+    let builds = m.get::<Vdw>().unwrap().rebuilds;
     let f_far = at(&mut m, p0, far);
     assert_eq!(f_far, [Vector3::zeros(); 2]);
-    assert!(m.vdw.as_ref().unwrap().pairs().is_empty());
-    assert_eq!(m.vdw.as_ref().unwrap().rebuilds, builds + 1);
+    assert!(m.get::<Vdw>().unwrap().pairs().is_empty());
+    assert_eq!(m.get::<Vdw>().unwrap().rebuilds, builds + 1);
 
     // Back: the pair is found again and acts exactly as before (no memory, no damage).
     let f_back = at(&mut m, p0, near);
     assert_eq!(f_back, f_near);
-    assert_eq!(m.vdw.as_ref().unwrap().pairs(), vec![(0, 1)]);
+    assert_eq!(m.get::<Vdw>().unwrap().pairs(), vec![(0, 1)]);
 }
 
 #[test]
@@ -69,14 +70,14 @@ fn verlet_skin_never_misses_a_pair_inside_the_cutoff() {
                                                 // Built with the nodes 3.5 nm apart: inside cutoff + skin, so listed, but no force yet.
     let f = at(&mut m, Vector3::zeros(), e * 3.5);
     assert_eq!(f, [Vector3::zeros(); 2]);
-    assert_eq!(m.vdw.as_ref().unwrap().pairs(), vec![(0, 1)]);
-    let builds = m.vdw.as_ref().unwrap().rebuilds;
+    assert_eq!(m.get::<Vdw>().unwrap().pairs(), vec![(0, 1)]);
+    let builds = m.get::<Vdw>().unwrap().rebuilds;
     // Each node moves 0.45 nm (< skin/2) towards the other: 2.6 nm, inside the cut-off,
     // without a rebuild. The listed pair acts.
     let (p0, p1) = (e * 0.45, e * 3.05);
     let f = at(&mut m, p0, p1);
     assert_eq!(
-        m.vdw.as_ref().unwrap().rebuilds,
+        m.get::<Vdw>().unwrap().rebuilds,
         builds,
         "no rebuild below skin/2"
     );
@@ -87,15 +88,15 @@ fn verlet_skin_never_misses_a_pair_inside_the_cutoff() {
     // cut-off: no rebuild is due and none is needed; the force is rightly zero.
     let mut m = two_nodes();
     at(&mut m, Vector3::zeros(), e * 4.5);
-    assert!(m.vdw.as_ref().unwrap().pairs().is_empty());
-    let builds = m.vdw.as_ref().unwrap().rebuilds;
+    assert!(m.get::<Vdw>().unwrap().pairs().is_empty());
+    let builds = m.get::<Vdw>().unwrap().rebuilds;
     let f = at(&mut m, e * 0.45, e * 4.05);
-    assert_eq!(m.vdw.as_ref().unwrap().rebuilds, builds);
+    assert_eq!(m.get::<Vdw>().unwrap().rebuilds, builds);
     assert_eq!(f, [Vector3::zeros(); 2]);
     // One more step past skin/2 for node 1 triggers the rebuild, and at 2.9 nm it acts.
     let (p0, p1) = (e * 0.45, e * 3.35);
     let f = at(&mut m, p0, p1);
-    assert_eq!(m.vdw.as_ref().unwrap().rebuilds, builds + 1);
+    assert_eq!(m.get::<Vdw>().unwrap().rebuilds, builds + 1);
     assert!((f[0] - lj(&m, p0, p1)).norm() <= 1e-13 * f[0].norm());
     assert!(f[0].norm() > 0.0);
 }

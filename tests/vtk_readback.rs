@@ -73,6 +73,7 @@ impl Frame {
             force: &self.force,
             damage: &self.damage,
             fibre: &self.fibre,
+            extra: &[],
         }
     }
 }

@@ -1,7 +1,7 @@
-//! Linear microelastic peridynamic bonds (paper Eqs. 3–5): the force on p from q is
-//! `f = c g(|ξ|) s V_p V_q e`, e the current unit vector from p to q, with bond strain
-//! `s = (|ξ+η| − |ξ|)/ℓ`, where ℓ = max(|ξ|, floor) (the floor only matters for very short
-//! crosslink bonds, see docs/physics.md). As a spring, `f = k (r − r0)` with
+//! Linear microelastic peridynamic bonds (`[effects.bonds]`, paper Eqs. 3–5): the force on p
+//! from q is `f = c g(|ξ|) s V_p V_q e`, e the current unit vector from p to q, with bond
+//! strain `s = (|ξ+η| − |ξ|)/ℓ`, where ℓ = max(|ξ|, floor) (the floor only matters for very
+//! short crosslink bonds, see docs/physics.md). As a spring, `f = k (r − r0)` with
 //! `k = c g V_p V_q / ℓ`; its energy is `½ k (r − r0)²`.
 //!
 //! Layout for speed: nodes are cut into fixed chunks of [`NODE_CHUNK`] consecutive nodes. A bond
@@ -13,28 +13,43 @@
 //! result does not depend on the number of threads. Breakage and contact are compile-time
 //! switches of the kernel, so a scene without them runs none of their bookkeeping.
 
-use super::breakage::Breakage;
+use super::breakage::BreakState;
 use super::contact::ContactLaw;
-use super::MIN_LEN;
-use crate::network::topology::{BondKind, Topology};
-use crate::scene::{Influence, Micromodulus};
+use super::interchange::{DataSections, LammpsPart, LammpsSettings};
+use super::{Ctx, Effect, EffectSection, Sections, Setup, MIN_LEN};
+use crate::error::{Checker, Error, Result};
+use crate::material::{Material, Micromodulus};
+use crate::network::topology::{Topology, HORIZON_TOL};
 use nalgebra::Vector3;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::{HashMap, HashSet};
+use std::fmt::Write as _;
+
+/// Name of the bonds' cut-force part (`force_x_bond_pN`).
+pub const NAME: &str = "bond";
+
+/// `[effects.bonds]`: no parameters; the material defines the bond law.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BondsSection {}
+
+impl EffectSection for BondsSection {
+    fn validate(&self, _c: &Checker, _all: &Sections) -> Result<()> {
+        Ok(())
+    }
+
+    fn build(&self, setup: &Setup) -> Result<Option<Box<dyn Effect>>> {
+        Ok(Some(Box::new(Bonds::new(setup))))
+    }
+}
 
 /// Micromodulus c (pN/nm⁶ per unit strain, i.e. MPa/nm⁴ · …) and the neighbours per side
 /// `m` a straight fibre has within the horizon.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct MicroModulus {
     pub c: f64,
     pub m: usize,
-}
-
-/// Influence function g(|ξ|).
-pub fn influence(kind: Influence, r0: f64, horizon: f64) -> f64 {
-    match kind {
-        Influence::Constant => 1.0,
-        Influence::Conical => (1.0 - r0 / horizon).max(0.0),
-    }
 }
 
 /// The micromodulus. Calibrated: a straight fibre of spacing Δ under uniform strain ε has
@@ -42,30 +57,31 @@ pub fn influence(kind: Influence, r0: f64, horizon: f64) -> f64 {
 /// `c g(kΔ) V² ε · kΔ/ℓ_k` (ℓ_k = max(kΔ, floor)), in all `c ε V² Σ k g(kΔ) kΔ/ℓ_k`;
 /// setting that equal to E A ε gives c (the floor only enters when Δ < floor).
 /// Continuum: `c = 2E/(A h²)`.
-pub fn micromodulus(
-    rule: Micromodulus,
-    infl: Influence,
-    youngs: f64,
-    area: f64,
-    spacing: f64,
-    horizon: f64,
-    floor: f64,
-) -> MicroModulus {
-    let m = (horizon / spacing * (1.0 + crate::network::topology::HORIZON_TOL)).floor() as usize;
-    let c = match rule {
-        Micromodulus::Continuum => 2.0 * youngs / (area * horizon * horizon),
+pub fn micromodulus(mat: &Material, spacing: f64) -> MicroModulus {
+    let (area, horizon) = (mat.area(), mat.horizon);
+    let m = (horizon / spacing * (1.0 + HORIZON_TOL)).floor() as usize;
+    let c = match mat.micromodulus {
+        Micromodulus::Continuum => 2.0 * mat.youngs_modulus / (area * horizon * horizon),
         Micromodulus::Calibrated => {
             let v = area * spacing;
             let sum: f64 = (1..=m)
                 .map(|k| {
                     let len = k as f64 * spacing;
-                    k as f64 * influence(infl, len, horizon) * len / len.max(floor)
+                    k as f64 * mat.influence.at(len, horizon) * len / len.max(mat.bond_length_floor)
                 })
                 .sum();
-            youngs * area / (v * v * sum)
+            mat.youngs_modulus * area / (v * v * sum)
         }
     };
     MicroModulus { c, m }
+}
+
+/// A LAMMPS harmonic bond type: E = K (r − r0)², broken past `rmax` when breakage is on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HarmonicType {
+    pub k: f64,
+    pub r0: f64,
+    pub rmax: Option<f64>,
 }
 
 /// Nodes per chunk of the local-bond kernel: small enough that a chunk's forces and positions
@@ -86,15 +102,12 @@ struct BondParam {
 }
 
 pub struct Bonds {
-    pub pairs: Vec<(u32, u32)>,
-    pub kind: Vec<BondKind>,
-    pub r0: Vec<f64>,
+    micromodulus: MicroModulus,
     /// Effective length ℓ = max(r0, floor).
-    pub l_eff: Vec<f64>,
+    l_eff: Vec<f64>,
     /// Spring constant k (pN/nm).
-    pub k: Vec<f64>,
-    pub breakage: Option<Breakage>,
-    pub contact: Option<ContactLaw>,
+    k: Vec<f64>,
+    contact: Option<ContactLaw>,
     /// All bond parameters in bond order.
     params: Vec<BondParam>,
     /// Local bonds grouped by node chunk: chunk c owns `local[local_off[c]..local_off[c+1]]`.
@@ -106,45 +119,30 @@ pub struct Bonds {
     remote_force: Vec<Vector3<f64>>,
     adj_off: Vec<u32>,
     adj: Vec<(u32, f64)>,
-    /// All incident bonds of each node (bond indices), for topology queries.
-    inc_off: Vec<u32>,
-    inc: Vec<u32>,
     /// Bonds crossing x = 0 and y = 0 (by reference position) with the sign of their force on
     /// the node on the negative side.
     cross: [Vec<(u32, f64)>; 2],
-    /// When breaking a bond hands its node pair to the vdW law (`exclude_while_bonded`): the
-    /// law and, per bond, V_p V_q (0 for bonds whose pair gets no LJ).
-    handover: Option<Handover>,
 }
 
-/// Breaking a crosslink under `exclude_while_bonded` replaces its bond potential by the LJ
-/// potential of its node pair, so the energy the break releases is ½ k δ² − w(r) V_p V_q.
-#[derive(Debug, Clone)]
-pub struct Handover {
-    pub law: super::lj::LjLaw,
-    pub vv: Vec<f64>,
-}
-
-/// Force on node i of bond p from node j at positions x.
+/// Force on node i of bond p from node j at positions x; with `UPDATE`, a bond past its
+/// critical stretch breaks first, booking the energy it held.
 #[inline(always)]
 fn bond_force<const BREAK: bool, const CONTACT: bool, const UPDATE: bool>(
     p: &BondParam,
     x: &[Vector3<f64>],
     kappa: f64,
-    br: Option<&Breakage>,
-    handover: Option<&Handover>,
+    breaks: Option<&BreakState>,
 ) -> Vector3<f64> {
     let d = x[p.j as usize] - x[p.i as usize];
     let r = d.norm();
     let dr = r - p.r0;
     let mut mag = dr;
     if BREAK {
-        let br = br.expect("breakage on");
+        let breaks = breaks.expect("breakage on");
         let b = p.b as usize;
-        let mut broken = br.is_broken(b);
+        let mut broken = breaks.is_broken(b);
         if UPDATE && !broken && dr > p.dr_crit {
-            let lj = handover.map_or(0.0, |h| h.law.energy(r) * h.vv[b]);
-            br.set_broken(b, 0.5 * p.k * dr * dr - lj);
+            breaks.set_broken(b, 0.5 * p.k * dr * dr);
             broken = true;
         }
         if broken {
@@ -161,45 +159,82 @@ fn bond_force<const BREAK: bool, const CONTACT: bool, const UPDATE: bool>(
     }
 }
 
+/// CSR of `(node, value)` entries over `nodes` nodes, each node's values in entry order.
+fn csr(nodes: usize, entries: impl Iterator<Item = (u32, u32)>) -> (Vec<u32>, Vec<u32>) {
+    let list: Vec<(u32, u32)> = entries.collect();
+    let mut off = vec![0u32; nodes + 1];
+    for &(node, _) in &list {
+        off[node as usize + 1] += 1;
+    }
+    for p in 0..nodes {
+        off[p + 1] += off[p];
+    }
+    let mut fill = off.clone();
+    let mut val = vec![0u32; list.len()];
+    for &(node, v) in &list {
+        val[fill[node as usize] as usize] = v;
+        fill[node as usize] += 1;
+    }
+    (off, val)
+}
+
 impl Bonds {
-    /// Builds the bond effect from the topology; `crit` gives each bond its critical strain
-    /// when breakage is on.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        topo: &Topology,
-        x0: &[Vector3<f64>],
-        volume: &[f64],
-        c: f64,
-        infl: Influence,
-        horizon: f64,
-        floor: f64,
-        crit: Option<Vec<f64>>,
-        contact: Option<ContactLaw>,
-    ) -> Self {
-        let n = topo.len();
-        let nodes = x0.len();
+    /// Builds the bond effect on the shared bond table, with the scene's breakage and contact.
+    pub fn new(setup: &Setup) -> Self {
+        let ctx = &setup.ctx;
+        let (topo, mat) = (ctx.topo, setup.material);
+        let mm = micromodulus(mat, ctx.net.spacing);
+        let floor = mat.bond_length_floor;
+        let contact = setup.sections.contact.as_ref().map(ContactLaw::from);
         let l_eff: Vec<f64> = topo.r0.iter().map(|&r| r.max(floor)).collect();
-        let k: Vec<f64> = (0..n)
+        let k: Vec<f64> = (0..topo.len())
             .map(|b| {
                 let (i, j) = topo.pairs[b];
-                c * influence(infl, topo.r0[b], horizon) * volume[i as usize] * volume[j as usize]
+                mm.c * mat.influence.at(topo.r0[b], mat.horizon)
+                    * ctx.volume[i as usize]
+                    * ctx.volume[j as usize]
                     / l_eff[b]
             })
             .collect();
-        let params: Vec<BondParam> = (0..n)
+        let params: Vec<BondParam> = (0..topo.len())
             .map(|b| BondParam {
                 i: topo.pairs[b].0,
                 j: topo.pairs[b].1,
                 b: b as u32,
                 r0: topo.r0[b],
                 k: k[b],
-                dr_crit: crit.as_ref().map_or(f64::INFINITY, |c| c[b] * l_eff[b]),
+                dr_crit: ctx
+                    .breaks
+                    .map_or(f64::INFINITY, |br| br.critical_strain[b] * l_eff[b]),
                 dr_contact: contact.map_or(f64::NEG_INFINITY, |c| c.strain * l_eff[b]),
             })
             .collect();
+        let mut bonds = Bonds {
+            micromodulus: mm,
+            l_eff,
+            k,
+            contact,
+            params,
+            local: Vec::new(),
+            local_off: Vec::new(),
+            remote: Vec::new(),
+            remote_force: Vec::new(),
+            adj_off: Vec::new(),
+            adj: Vec::new(),
+            cross: [Vec::new(), Vec::new()],
+        };
+        bonds.lay_out(ctx);
+        bonds
+    }
+
+    /// Splits the bonds into chunk-local and remote ones and builds the gather and cut lists.
+    fn lay_out(&mut self, ctx: &Ctx) {
+        let nodes = ctx.net.nodes();
         let chunk_of = |i: u32| i as usize / NODE_CHUNK;
-        let (mut local, remote): (Vec<BondParam>, Vec<BondParam>) =
-            params.iter().partition(|p| chunk_of(p.i) == chunk_of(p.j));
+        let (mut local, remote): (Vec<BondParam>, Vec<BondParam>) = self
+            .params
+            .iter()
+            .partition(|p| chunk_of(p.i) == chunk_of(p.j));
         local.sort_by_key(|p| (chunk_of(p.i), p.b));
         let chunks = nodes.div_ceil(NODE_CHUNK);
         let mut local_off = vec![0u32; chunks + 1];
@@ -209,84 +244,42 @@ impl Bonds {
         for c in 0..chunks {
             local_off[c + 1] += local_off[c];
         }
-        let csr = |entries: &mut dyn Iterator<Item = (u32, u32)>| -> (Vec<u32>, Vec<u32>) {
-            let list: Vec<(u32, u32)> = entries.collect();
-            let mut off = vec![0u32; nodes + 1];
-            for &(node, _) in &list {
-                off[node as usize + 1] += 1;
-            }
-            for p in 0..nodes {
-                off[p + 1] += off[p];
-            }
-            let mut fill = off.clone();
-            let mut val = vec![0u32; list.len()];
-            for &(node, v) in &list {
-                val[fill[node as usize] as usize] = v;
-                fill[node as usize] += 1;
-            }
-            (off, val)
-        };
         // Remote gather lists: entry value = 2·(remote index) + (1 if the node is j).
-        let (adj_off, adj_raw) = csr(&mut remote
-            .iter()
-            .enumerate()
-            .flat_map(|(r, p)| [(p.i, 2 * r as u32), (p.j, 2 * r as u32 + 1)]));
-        let adj = adj_raw
+        let (adj_off, adj_raw) = csr(
+            nodes,
+            remote
+                .iter()
+                .enumerate()
+                .flat_map(|(r, p)| [(p.i, 2 * r as u32), (p.j, 2 * r as u32 + 1)]),
+        );
+        self.adj = adj_raw
             .into_iter()
             .map(|e| (e / 2, if e % 2 == 0 { 1.0 } else { -1.0 }))
             .collect();
-        let (inc_off, inc) = csr(&mut topo
-            .pairs
-            .iter()
-            .enumerate()
-            .flat_map(|(b, &(i, j))| [(i, b as u32), (j, b as u32)]));
-        let cross = [0, 1].map(|k| {
-            topo.pairs
-                .iter()
-                .enumerate()
-                .filter_map(|(b, &(i, j))| {
-                    let (ni, nj) = (x0[i as usize][k] < 0.0, x0[j as usize][k] < 0.0);
-                    match (ni, nj) {
-                        (true, false) => Some((b as u32, 1.0)),
-                        (false, true) => Some((b as u32, -1.0)),
-                        _ => None,
-                    }
-                })
-                .collect()
-        });
-        Bonds {
-            remote_force: vec![Vector3::zeros(); remote.len()],
-            params,
-            local,
-            local_off,
-            remote,
-            adj_off,
-            adj,
-            inc_off,
-            inc,
-            cross,
-            pairs: topo.pairs.clone(),
-            kind: topo.kind.clone(),
-            r0: topo.r0.clone(),
-            l_eff,
-            k,
-            breakage: crit.map(|c| Breakage::new(c.len())),
-            contact,
-            handover: None,
-        }
-    }
-
-    /// Books the LJ energy a crosslink pair takes on when its bond breaks (see [`Handover`]).
-    pub fn set_handover(&mut self, h: Handover) {
-        self.handover = Some(h);
+        self.adj_off = adj_off;
+        self.cross = [0, 1].map(|k| crossing(ctx.topo, &ctx.net.x0, k));
+        self.remote_force = vec![Vector3::zeros(); remote.len()];
+        self.local = local;
+        self.local_off = local_off;
+        self.remote = remote;
     }
 
     pub fn len(&self) -> usize {
-        self.pairs.len()
+        self.params.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.pairs.is_empty()
+        self.params.is_empty()
+    }
+
+    /// The contact branch, when the scene has one.
+    pub fn contact(&self) -> Option<ContactLaw> {
+        self.contact
+    }
+
+    /// The micromodulus of these bonds.
+    pub fn micromodulus(&self) -> MicroModulus {
+        self.micromodulus
     }
 
     /// Bonds whose nodes lie in one node chunk (evaluated without a force array).
@@ -294,63 +287,41 @@ impl Bonds {
         self.local.len()
     }
 
-    /// Incident bonds of node p (bond indices).
-    pub fn incident(&self, p: usize) -> impl Iterator<Item = usize> + '_ {
-        self.inc[self.inc_off[p] as usize..self.inc_off[p + 1] as usize]
-            .iter()
-            .map(|&b| b as usize)
+    /// Spring constant of bond b (pN/nm).
+    pub fn stiffness(&self, b: usize) -> f64 {
+        self.k[b]
     }
 
-    /// The bond joining p and q, if any.
-    pub fn between(&self, p: usize, q: usize) -> Option<usize> {
-        self.incident(p).find(|&b| {
-            let (i, j) = self.pairs[b];
-            (i as usize == q) || (j as usize == q)
-        })
+    /// Effective length ℓ = max(|ξ|, floor) of bond b (nm).
+    pub fn effective_length(&self, b: usize) -> f64 {
+        self.l_eff[b]
     }
 
-    /// Stretch r − r0 past which bond b breaks (s_c ℓ), when breakage is on.
-    pub fn critical_stretch(&self, b: usize) -> Option<f64> {
-        self.breakage.as_ref().map(|_| self.params[b].dr_crit)
-    }
-
-    pub fn is_broken(&self, b: usize) -> bool {
-        self.breakage.as_ref().is_some_and(|br| br.is_broken(b))
+    /// Stretch r − r0 past which bond b breaks (s_c ℓ); infinite without breakage.
+    pub fn critical_stretch(&self, b: usize) -> f64 {
+        self.params[b].dr_crit
     }
 
     /// Force on `pairs[b].0` from `pairs[b].1` at positions x, without breaking anything
-    /// (the break state of the last `evaluate_into` applies).
-    pub fn force(&self, b: usize, x: &[Vector3<f64>]) -> Vector3<f64> {
+    /// (the break state of the last evaluation applies).
+    pub fn force(&self, b: usize, x: &[Vector3<f64>], breaks: Option<&BreakState>) -> Vector3<f64> {
         let kappa = self.contact.map_or(0.0, |c| c.stiffness);
-        let br = self.breakage.as_ref();
         let p = &self.params[b];
-        match (br.is_some(), self.contact.is_some()) {
-            (false, false) => bond_force::<false, false, false>(p, x, kappa, br, None),
-            (false, true) => bond_force::<false, true, false>(p, x, kappa, br, None),
-            (true, false) => bond_force::<true, false, false>(p, x, kappa, br, None),
-            (true, true) => bond_force::<true, true, false>(p, x, kappa, br, None),
-        }
-    }
-
-    /// Evaluates every bond at positions `x`, breaking those past their critical strain, and
-    /// adds the bond forces to `forces`.
-    pub fn evaluate_into(&mut self, x: &[Vector3<f64>], forces: &mut [Vector3<f64>]) {
-        match (self.breakage.is_some(), self.contact.is_some()) {
-            (false, false) => self.kernel::<false, false>(x, forces),
-            (false, true) => self.kernel::<false, true>(x, forces),
-            (true, false) => self.kernel::<true, false>(x, forces),
-            (true, true) => self.kernel::<true, true>(x, forces),
+        match (breaks.is_some(), self.contact.is_some()) {
+            (false, false) => bond_force::<false, false, false>(p, x, kappa, breaks),
+            (false, true) => bond_force::<false, true, false>(p, x, kappa, breaks),
+            (true, false) => bond_force::<true, false, false>(p, x, kappa, breaks),
+            (true, true) => bond_force::<true, true, false>(p, x, kappa, breaks),
         }
     }
 
     fn kernel<const BREAK: bool, const CONTACT: bool>(
         &mut self,
         x: &[Vector3<f64>],
+        breaks: Option<&BreakState>,
         forces: &mut [Vector3<f64>],
     ) {
         let kappa = self.contact.map_or(0.0, |c| c.stiffness);
-        let br = self.breakage.as_ref();
-        let ho = self.handover.as_ref();
         let (local, local_off) = (&self.local, &self.local_off);
         forces
             .par_chunks_mut(NODE_CHUNK)
@@ -358,7 +329,7 @@ impl Bonds {
             .for_each(|(c, fc)| {
                 let base = c * NODE_CHUNK;
                 for p in &local[local_off[c] as usize..local_off[c + 1] as usize] {
-                    let f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, br, ho);
+                    let f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, breaks);
                     fc[p.i as usize - base] += f;
                     fc[p.j as usize - base] -= f;
                 }
@@ -368,7 +339,7 @@ impl Bonds {
             .par_iter_mut()
             .with_min_len(MIN_LEN)
             .zip(remote.par_iter())
-            .for_each(|(f, p)| *f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, br, ho));
+            .for_each(|(f, p)| *f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, breaks));
         let (adj_off, adj, rf) = (&self.adj_off, &self.adj, &self.remote_force);
         forces
             .par_iter_mut()
@@ -381,26 +352,104 @@ impl Bonds {
             });
     }
 
-    /// Force the positive side exerts on the negative side across plane 0 (x = 0) or 1
-    /// (y = 0) through bonds, at positions x after `evaluate_into` (pN).
-    pub fn cut_force(&self, x: &[Vector3<f64>], plane: usize) -> Vector3<f64> {
-        self.cross[plane]
-            .iter()
-            .fold(Vector3::zeros(), |acc, &(b, s)| {
-                acc + self.force(b as usize, x) * s
-            })
+    /// The bond type table of a LAMMPS export: harmonic K = k/2 and r0 = |ξ| per bond, types
+    /// deduplicated on the bit patterns of (K, r0, critical length) and, with breakage,
+    /// coloured so that no two bonds of one breakable type share an atom (`fix bond/break`
+    /// breaks at most one bond per atom per type and check; with this colouring it never has
+    /// to choose). Returns (K, r0, critical length) per type and the type of each bond.
+    fn lammps_types(&self, topo: &Topology) -> (Vec<HarmonicType>, Vec<u32>) {
+        let mut types: Vec<HarmonicType> = Vec::new();
+        let mut type_of: HashMap<([u64; 3], u32), u32> = HashMap::new();
+        let mut used: HashSet<([u64; 3], u32, u32)> = HashSet::new();
+        let mut bond_type = Vec::with_capacity(self.len());
+        for (b, &(i, j)) in topo.pairs.iter().enumerate() {
+            let k = 0.5 * self.k[b];
+            let r0 = topo.r0[b];
+            let dr = self.params[b].dr_crit;
+            let rmax = dr.is_finite().then_some(r0 + dr);
+            let key = [k.to_bits(), r0.to_bits(), rmax.map_or(0, f64::to_bits)];
+            let colour = if rmax.is_some() {
+                let mut c = 0u32;
+                while used.contains(&(key, i, c)) || used.contains(&(key, j, c)) {
+                    c += 1;
+                }
+                used.insert((key, i, c));
+                used.insert((key, j, c));
+                c
+            } else {
+                0
+            };
+            let t = *type_of.entry((key, colour)).or_insert_with(|| {
+                types.push(HarmonicType { k, r0, rmax });
+                types.len() as u32
+            });
+            bond_type.push(t);
+        }
+        (types, bond_type)
+    }
+}
+
+/// Bonds crossing plane `k` (x = 0 or y = 0 by reference position) with the sign of their
+/// force on the node on the negative side.
+fn crossing(topo: &Topology, x0: &[Vector3<f64>], k: usize) -> Vec<(u32, f64)> {
+    topo.pairs
+        .iter()
+        .enumerate()
+        .filter_map(|(b, &(i, j))| {
+            let (ni, nj) = (x0[i as usize][k] < 0.0, x0[j as usize][k] < 0.0);
+            match (ni, nj) {
+                (true, false) => Some((b as u32, 1.0)),
+                (false, true) => Some((b as u32, -1.0)),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+impl Effect for Bonds {
+    fn name(&self) -> &'static str {
+        NAME
     }
 
-    /// Elastic (and contact) energy of all bonds at positions `x` (zJ).
-    pub fn energy(&self, x: &[Vector3<f64>]) -> f64 {
+    fn energy_column(&self) -> &'static str {
+        "elastic_zJ"
+    }
+
+    fn add_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]) {
+        let breaks = ctx.breaks;
+        match (breaks.is_some(), self.contact.is_some()) {
+            (false, false) => self.kernel::<false, false>(x, breaks, forces),
+            (false, true) => self.kernel::<false, true>(x, breaks, forces),
+            (true, false) => self.kernel::<true, false>(x, breaks, forces),
+            (true, true) => self.kernel::<true, true>(x, breaks, forces),
+        }
+        if let Some(br) = breaks {
+            br.sort_fresh();
+        }
+    }
+
+    /// Sum over node p's bonds of the largest tangent stiffness, k (1 + κ) with contact.
+    fn add_stiffness(&self, _x: &[Vector3<f64>], ctx: &Ctx, k: &mut [f64]) {
+        let extra = self.contact.map_or(0.0, |c| c.stiffness);
+        k.par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .enumerate()
+            .for_each(|(p, kp)| {
+                *kp += ctx
+                    .topo
+                    .incident(p)
+                    .map(|b| self.k[b] * (1.0 + extra))
+                    .sum::<f64>()
+            });
+    }
+
+    /// Elastic (and contact) energy of all bonds (zJ).
+    fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64 {
         super::det_sum(self.len(), |b| {
-            let (i, j) = self.pairs[b];
-            let dr = (x[j as usize] - x[i as usize]).norm() - self.r0[b];
-            let mut e = if self.is_broken(b) {
-                0.0
-            } else {
-                0.5 * dr * dr
-            };
+            let (i, j) = ctx.topo.pairs[b];
+            let dr = (x[j as usize] - x[i as usize]).norm() - ctx.topo.r0[b];
+            let broken = ctx.breaks.is_some_and(|br| br.is_broken(b));
+            let mut e = if broken { 0.0 } else { 0.5 * dr * dr };
             if let Some(c) = &self.contact {
                 e += c.energy(dr, self.l_eff[b]);
             }
@@ -408,46 +457,85 @@ impl Bonds {
         })
     }
 
-    /// Energy released by broken bonds so far (zJ): what each held when it broke, less the
-    /// LJ energy its node pair took on then (under `exclude_while_bonded`).
-    pub fn released(&self) -> f64 {
-        match &self.breakage {
-            Some(br) => super::det_sum(self.len(), |b| br.released(b)),
-            None => 0.0,
-        }
+    /// Energy held by bonds when they broke (zJ).
+    fn released(&self, ctx: &Ctx) -> f64 {
+        ctx.breaks.map_or(0.0, |br| br.released_total())
     }
 
-    /// (broken bonds, broken crosslink bonds).
-    pub fn broken_counts(&self) -> (usize, usize) {
-        match &self.breakage {
-            Some(br) => {
-                let all = br.broken_count();
-                let xl = (0..self.len())
-                    .filter(|&b| br.is_broken(b) && self.kind[b] == BondKind::Crosslink)
-                    .count();
-                (all, xl)
-            }
-            None => (0, 0),
-        }
-    }
-
-    /// Fraction of each node's bonds that are broken.
-    pub fn damage(&self, nodes: usize) -> Vec<f64> {
-        (0..nodes)
-            .map(|p| {
-                let n = (self.inc_off[p + 1] - self.inc_off[p]) as usize;
-                if n == 0 {
-                    return 0.0;
-                }
-                let broken = self.incident(p).filter(|&b| self.is_broken(b)).count();
-                broken as f64 / n as f64
+    fn cut_force(&self, x: &[Vector3<f64>], ctx: &Ctx, plane: usize) -> Vector3<f64> {
+        self.cross[plane]
+            .iter()
+            .fold(Vector3::zeros(), |acc, &(b, s)| {
+                acc + self.force(b as usize, x, ctx.breaks) * s
             })
-            .collect()
     }
 
-    /// Sum over node p's bonds of the largest tangent stiffness (pN/nm), for the stable step.
-    pub fn node_stiffness(&self, p: usize) -> f64 {
-        let extra = self.contact.map_or(0.0, |c| c.stiffness);
-        self.incident(p).map(|b| self.k[b] * (1.0 + extra)).sum()
+    fn report(&self) -> serde_json::Map<String, serde_json::Value> {
+        let mut m = serde_json::Map::new();
+        m.insert(
+            "micromodulus".into(),
+            serde_json::to_value(self.micromodulus).expect("serialises"),
+        );
+        m
+    }
+
+    fn stiffness_hint(&self) -> &'static str {
+        "(nearly) infinitely stiff through a bond of (nearly) zero length: raise `material.bond_length_floor`"
+    }
+
+    fn blames(&self, x: &[Vector3<f64>], ctx: &Ctx, p: usize) -> bool {
+        ctx.topo
+            .incident(p)
+            .any(|b| !self.force(b, x, ctx.breaks).iter().all(|c| c.is_finite()))
+    }
+
+    fn lammps(&self, ctx: &Ctx, settings: &LammpsSettings) -> Result<LammpsPart> {
+        let topo = ctx.topo;
+        let (types, bond_type) = self.lammps_types(topo);
+        let mut part = LammpsPart::default();
+        if self.is_empty() {
+            return Ok(part);
+        }
+        let break_fixes = types.iter().filter(|t| t.rmax.is_some()).count();
+        if break_fixes > settings.max_break_types {
+            return Err(Error::Other(format!(
+                "breakage needs {break_fixes} bond types, hence {break_fixes} `fix bond/break` commands \
+                 (LAMMPS breaks bonds per type, and every bond here has its own critical length); the limit \
+                 is {} (--max-break-types). Each such fix loops over all bonds every step and keeps its own \
+                 per-atom arrays, so this is impractical at this size: export without breakage \
+                 (--drop breakage), or raise the limit",
+                settings.max_break_types
+            )));
+        }
+        part.styles.push("bond_style      harmonic".into());
+        part.energy = Some("ebond");
+        let mut coeffs = String::new();
+        for (t, ty) in types.iter().enumerate() {
+            let _ = writeln!(coeffs, "{} {:?} {:?}", t + 1, ty.k, ty.r0);
+        }
+        let mut list = String::new();
+        for (b, (&t, &(i, j))) in bond_type.iter().zip(&topo.pairs).enumerate() {
+            let _ = writeln!(list, "{} {t} {} {}", b + 1, i + 1, j + 1);
+        }
+        part.data = DataSections {
+            counts: vec![
+                format!("{} bonds", topo.len()),
+                format!("{} bond types", types.len()),
+            ],
+            coeffs: vec![("Bond Coeffs # harmonic".into(), coeffs)],
+            topology: vec![("Bonds".into(), list)],
+        };
+        // Ghost atoms must reach every bond partner (and, for fix bond/break, two bonds away).
+        let longest = types
+            .iter()
+            .map(|t| t.rmax.unwrap_or(1.5 * t.r0))
+            .fold(0.0f64, f64::max);
+        part.ghost_reach = 2.0 * longest + 2.0;
+        if break_fixes > 0 {
+            super::breakage::lammps_fixes(&mut part, &types, topo);
+        }
+        part.stats = vec![("bonds", topo.len()), ("bond types", types.len())];
+        part.stats.push(("fix bond/break", break_fixes));
+        Ok(part)
     }
 }

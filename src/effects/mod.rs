@@ -1,13 +1,269 @@
-//! The physical effects, one module each. A scene builds only the effects it declares: a
-//! scene without vdW has no `Vdw` (and so no neighbour structure), a scene without breakage
-//! runs a bond kernel compiled without break bookkeeping.
+//! The physical effects, one module each, and the one place they are registered.
+//!
+//! An effect owns its whole life: its scene section (`[effects.NAME]`, with its range checks),
+//! its setup from that section, its force kernels, its share of the stable time step, its
+//! energy, its part of the cut-plane force and its history columns, its checkpoint state, its
+//! VTK point data and what it writes into a LAMMPS export. The engine sees effects only
+//! through [`Effect`]; nothing in `integrate`, `measure`, `io` or the CLI names one.
+//!
+//! A scene builds only the effects it declares: without `[effects.vdw]` there is no vdW
+//! effect (and so no neighbour structure); without `[effects.breakage]` the bond kernel is
+//! compiled without break bookkeeping. Some sections modify another effect instead of adding
+//! one: breakage and contact are compile-time variants of the bond kernel, crosslinks add
+//! bonds to the shared bond table.
+//!
+//! **Adding an effect** = a new module here with its section type implementing
+//! [`EffectSection`] (whose `build` returns the effect) and one line in [`register!`] below.
 
+pub mod bending;
 pub mod bonds;
 pub mod breakage;
 pub mod contact;
-pub mod grips;
+pub mod crosslinks;
+pub mod interchange;
 pub mod lj;
 pub mod vdw;
+
+use crate::error::{Checker, Result};
+use crate::material::Material;
+use crate::network::topology::Topology;
+use crate::network::Network;
+use breakage::BreakState;
+use interchange::{LammpsPart, LammpsSettings};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// What the model lends every effect: the reference network, node volumes and masses, the
+/// shared bond table and, with breakage, its break state.
+#[derive(Clone, Copy)]
+pub struct Ctx<'a> {
+    pub net: &'a Network,
+    pub volume: &'a [f64],
+    pub mass: &'a [f64],
+    pub topo: &'a Topology,
+    pub breaks: Option<&'a BreakState>,
+}
+
+/// What an effect's setup may read besides the [`Ctx`].
+pub struct Setup<'a> {
+    /// The scene file, for messages.
+    pub path: &'a Path,
+    pub material: &'a Material,
+    pub sections: &'a Sections,
+    pub seed: u64,
+    pub ctx: Ctx<'a>,
+}
+
+/// An effect's state in a checkpoint: named arrays of exact numbers.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct EffectState {
+    pub floats: Vec<(String, Vec<f64>)>,
+    pub counts: Vec<(String, Vec<u64>)>,
+}
+
+impl EffectState {
+    pub fn float(&self, name: &str) -> Option<&[f64]> {
+        self.floats
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    }
+    pub fn count(&self, name: &str) -> Option<&[u64]> {
+        self.counts
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    }
+}
+
+/// A force-producing effect. Every method but `name`, `energy_column` and `add_forces` has a
+/// default that does nothing, so an effect states only what it has.
+pub trait Effect: std::any::Any + Send + Sync {
+    /// Short name: the cut-force column `force_x_NAME_pN`, messages, checkpoint keys.
+    fn name(&self) -> &'static str;
+
+    /// History column of this effect's energy, e.g. `elastic_zJ`.
+    fn energy_column(&self) -> &'static str;
+
+    /// Brings state that depends on positions (neighbour lists) up to date before forces are
+    /// evaluated at `x`. Returns true when the set of interacting pairs changed, so that the
+    /// stable step must be checked again.
+    fn update(&mut self, _x: &[Vector3<f64>], _ctx: &Ctx) -> bool {
+        false
+    }
+
+    /// Rebuilds position-dependent structures at `x` now, stale or not (benchmarks time it);
+    /// false if the effect has none.
+    fn rebuild_now(&mut self, _x: &[Vector3<f64>], _ctx: &Ctx) -> bool {
+        false
+    }
+
+    /// Adds this effect's force on every node at positions `x` to `forces` (pN). Bonds may
+    /// break here (the bond kernel is the only writer of the break state).
+    fn add_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]);
+
+    /// Called once every effect has added its forces: the breaks of this evaluation are final.
+    fn after_forces(&mut self, _x: &[Vector3<f64>], _ctx: &Ctx) {}
+
+    /// Adds each node's share of this effect's stiffness (pN/nm) to `k`: the sum over its
+    /// terms of their largest tangent stiffness, for the Silling–Askari bound.
+    fn add_stiffness(&self, _x: &[Vector3<f64>], _ctx: &Ctx, _k: &mut [f64]) {}
+
+    /// Energy stored in this effect at positions `x` (zJ).
+    fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64;
+
+    /// Energy that has left this effect's potential through irreversible events so far (zJ),
+    /// for the energy balance (negative when events put energy in).
+    fn released(&self, _ctx: &Ctx) -> f64 {
+        0.0
+    }
+
+    /// Force that the material on the positive side of plane 0 (x = 0) or 1 (y = 0), by
+    /// reference position, exerts on the negative side through this effect's terms (pN).
+    fn cut_force(&self, _x: &[Vector3<f64>], _ctx: &Ctx, _plane: usize) -> Vector3<f64> {
+        Vector3::zeros()
+    }
+
+    /// Names of this effect's counter columns in the history (e.g. `vdw_pairs`).
+    fn counter_columns(&self) -> &'static [&'static str] {
+        &[]
+    }
+
+    /// Current values of the counters, in the order of [`Effect::counter_columns`].
+    fn counters(&self) -> Vec<u64> {
+        Vec::new()
+    }
+
+    /// Quantities derived at setup, shown by `perinet check` and in the summary (keys are
+    /// merged into one JSON object with the other effects').
+    fn report(&self) -> serde_json::Map<String, serde_json::Value> {
+        serde_json::Map::new()
+    }
+
+    /// Per-node arrays for VTK frames (name, one value per node).
+    fn point_data(&self, _x: &[Vector3<f64>], _ctx: &Ctx) -> Vec<(String, Vec<f64>)> {
+        Vec::new()
+    }
+
+    /// State needed to continue a run exactly (beyond positions and the break state).
+    fn save(&self) -> EffectState {
+        EffectState::default()
+    }
+
+    /// Restores [`Effect::save`]d state; `x` are the positions of the restored step.
+    fn restore(&mut self, _state: &EffectState, _x: &[Vector3<f64>], _ctx: &Ctx) -> Result<()> {
+        Ok(())
+    }
+
+    /// Why a node this effect makes (nearly) infinitely stiff is so, and what to change: the
+    /// end of a message that refuses a scene whose stable step is zero.
+    fn stiffness_hint(&self) -> &'static str {
+        "(nearly) infinitely stiff"
+    }
+
+    /// Whether this effect's force on node p is non-finite at `x` (to name the culprit when a
+    /// run goes non-finite).
+    fn blames(&self, _x: &[Vector3<f64>], _ctx: &Ctx, _p: usize) -> bool {
+        false
+    }
+
+    /// What this effect writes into a LAMMPS data file and deck.
+    fn lammps(&self, ctx: &Ctx, settings: &LammpsSettings) -> Result<LammpsPart>;
+}
+
+/// A section of the scene's `[effects]` table.
+pub trait EffectSection {
+    /// Range checks of the section; `all` is the whole table (for sections that need
+    /// another).
+    fn validate(&self, c: &Checker, all: &Sections) -> Result<()>;
+
+    /// The effect this section adds, if it adds one (breakage, contact and crosslinks modify
+    /// the bonds instead).
+    fn build(&self, _setup: &Setup) -> Result<Option<Box<dyn Effect>>> {
+        Ok(None)
+    }
+
+    /// Why a LAMMPS deck cannot carry this section, if it cannot.
+    fn lammps_unsupported(&self) -> Option<&'static str> {
+        None
+    }
+}
+
+/// Declares the `[effects]` table: one optional section per line, in the order the effects
+/// are built and evaluated (bonds first: they write the break state the others read).
+macro_rules! register {
+    ($($name:ident: $section:ty),* $(,)?) => {
+        /// The scene's `[effects]` table: the sections a scene declares.
+        #[derive(Debug, Clone, Default, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct Sections {
+            $(#[serde(default)] pub $name: Option<$section>,)*
+        }
+
+        impl Sections {
+            /// Names of every section a scene may hold, in registration order.
+            pub const NAMES: &'static [&'static str] = &[$(stringify!($name)),*];
+
+            pub fn validate(&self, c: &Checker) -> Result<()> {
+                $(if let Some(s) = &self.$name { s.validate(c, self)?; })*
+                Ok(())
+            }
+
+            /// The effects the declared sections add, in registration order.
+            pub fn build(&self, setup: &Setup) -> Result<Vec<Box<dyn Effect>>> {
+                let mut out = Vec::new();
+                $(if let Some(s) = &self.$name {
+                    if let Some(e) = s.build(setup)? {
+                        out.push(e);
+                    }
+                })*
+                Ok(out)
+            }
+
+            /// Removes section `name`; false if there is no such section name.
+            pub fn drop_section(&mut self, name: &str) -> bool {
+                match name {
+                    $(stringify!($name) => { self.$name = None; true })*
+                    _ => false,
+                }
+            }
+
+            /// Declared sections a LAMMPS deck cannot carry, with the reason.
+            pub fn lammps_unsupported(&self) -> Vec<(&'static str, &'static str)> {
+                let mut out = Vec::new();
+                $(if let Some(why) = self.$name.as_ref().and_then(|s| s.lammps_unsupported()) {
+                    out.push((stringify!($name), why));
+                })*
+                out
+            }
+        }
+    };
+}
+
+register! {
+    bonds: bonds::BondsSection,
+    breakage: breakage::Breakage,
+    contact: contact::Contact,
+    crosslinks: crosslinks::Crosslinks,
+    vdw: vdw::VdwSection,
+    bending: bending::Bending,
+}
+
+impl Sections {
+    /// Sections that only modify bonds need `[effects.bonds]`.
+    pub fn require_bonds(&self, c: &Checker, name: &str) -> Result<()> {
+        if self.bonds.is_none() {
+            Err(c.fail(
+                &format!("effects.{name}"),
+                "present",
+                "used together with [effects.bonds]",
+            ))
+        } else {
+            Ok(())
+        }
+    }
+}
 
 /// Deterministic parallel sum: fixed chunks whose partial sums are added in order, so the
 /// result does not depend on the number of threads.

@@ -1,23 +1,162 @@
-//! van der Waals attraction between nodes of different fibres (paper §3.2): pair energy
-//! `w(r) V_p V_q` with the LJ law of [`super::lj`], never along one fibre, never damaged.
+//! van der Waals attraction between nodes of different fibres (`[effects.vdw]`, paper §3.2):
+//! pair energy `w(r) V_p V_q` with the LJ law of [`super::lj`], never along one fibre, never
+//! damaged.
 //!
 //! Pairs come from a Verlet list: all pairs of different fibres within cutoff + skin, found
-//! with the kd-tree and rebuilt once any node has moved more than skin/2 since the last build,
-//! so no pair inside the cut-off is ever missed. The list is a full list (each pair under both
-//! nodes) so every node sums its own force in a fixed order: no atomics, the same bits for
-//! any thread count. Pairs joined by a crosslink bond are handled by the scene's rule
-//! (`bonded_pairs`); with `exclude_while_bonded` and breakage on they stay in the list tagged
-//! with their bond and act once it breaks.
+//! with the kd-tree and rebuilt once any two nodes together may have moved more than the skin
+//! since the last build, so no pair inside the cut-off is ever missed. The list is a full list
+//! (each pair under both nodes) so every node sums its own force in a fixed order: no atomics,
+//! the same bits for any thread count. Pairs joined by a crosslink bond are handled by the
+//! scene's rule (`bonded_pairs`); with `exclude_while_bonded` and breakage on they stay in the
+//! list tagged with their bond and act once it breaks, and the LJ energy the pair takes on
+//! at that moment is booked as (negative) released energy.
 
-use super::bonds::Bonds;
-use super::breakage::Breakage;
+use super::breakage::BreakState;
+use super::interchange::{LammpsPart, LammpsSettings};
 use super::lj::LjLaw;
-use super::MIN_LEN;
+use super::{Ctx, Effect, EffectSection, EffectState, Sections, Setup, MIN_LEN};
+use crate::error::{Checker, Result};
 use crate::neighbours::PointIndex;
-use crate::network::topology::BondKind;
-use crate::scene::BondedPairs;
+use crate::network::topology::{BondKind, Topology};
 use nalgebra::Vector3;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Name of vdW's cut-force part (`force_x_vdw_pN`).
+pub const NAME: &str = "vdw";
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BondedPairs {
+    /// No LJ between nodes joined by a crosslink bond while the bond holds; LJ acts once it
+    /// breaks (what LAMMPS `special_bonds lj 0` with `fix bond/break` does).
+    ExcludeWhileBonded,
+    /// No LJ between nodes that were ever joined by a crosslink bond.
+    ExcludeAlways,
+    /// LJ between every pair of nodes of different fibres, bonded or not (the paper's words).
+    Include,
+}
+
+/// `[effects.vdw]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VdwSection {
+    /// Repulsive coefficient α (zJ/nm⁶ before `strength`).
+    #[serde(default = "d_one")]
+    pub alpha: f64,
+    /// Attractive coefficient β (zJ/nm⁶ before `strength`).
+    #[serde(default = "d_one")]
+    pub beta: f64,
+    /// Length a (nm).
+    #[serde(default = "d_lj_a")]
+    pub a: f64,
+    /// Multiplier of α and β together (keeps the zero-force distance).
+    #[serde(default = "d_one")]
+    pub strength: f64,
+    /// Cut-off radius (nm).
+    #[serde(default = "d_cutoff")]
+    pub cutoff: f64,
+    /// Verlet skin (nm): the list holds pairs within cutoff+skin, rebuilt when a node has
+    /// moved more than skin/2.
+    #[serde(default = "d_skin")]
+    pub skin: f64,
+    /// Below this distance (nm) the LJ force is held at its value there (0 = raw LJ).
+    #[serde(default = "d_core")]
+    pub core_radius: f64,
+    /// Shift the energy to zero at the cut-off.
+    #[serde(default)]
+    pub shift: bool,
+    #[serde(default = "d_bonded_pairs")]
+    pub bonded_pairs: BondedPairs,
+}
+
+fn d_one() -> f64 {
+    1.0
+}
+fn d_lj_a() -> f64 {
+    1.1
+}
+fn d_cutoff() -> f64 {
+    3.0
+}
+fn d_skin() -> f64 {
+    1.0
+}
+fn d_core() -> f64 {
+    1.0
+}
+fn d_bonded_pairs() -> BondedPairs {
+    BondedPairs::ExcludeWhileBonded
+}
+
+impl Default for VdwSection {
+    fn default() -> Self {
+        toml::from_str("").expect("defaults deserialize")
+    }
+}
+
+impl VdwSection {
+    /// The pair law of this section.
+    pub fn law(&self) -> LjLaw {
+        LjLaw::new(
+            self.alpha,
+            self.beta,
+            self.a,
+            self.strength,
+            self.cutoff,
+            self.core_radius,
+            self.shift,
+        )
+    }
+}
+
+impl EffectSection for VdwSection {
+    fn validate(&self, c: &Checker, _all: &Sections) -> Result<()> {
+        c.positive("effects.vdw.alpha", self.alpha)?;
+        c.positive("effects.vdw.beta", self.beta)?;
+        c.positive("effects.vdw.a", self.a)?;
+        c.positive("effects.vdw.strength", self.strength)?;
+        c.positive("effects.vdw.cutoff", self.cutoff)?;
+        c.non_negative("effects.vdw.skin", self.skin)?;
+        let r0 = self.a * (self.alpha / self.beta).powf(1.0 / 6.0) * 2f64.powf(1.0 / 6.0);
+        if !(self.core_radius.is_finite() && self.core_radius >= 0.0 && self.core_radius < r0) {
+            return Err(c.fail(
+                "effects.vdw.core_radius",
+                self.core_radius,
+                &format!("in [0, {r0:.6}) nm (below the LJ zero-force distance)"),
+            ));
+        }
+        if self.cutoff <= r0 {
+            return Err(c.fail(
+                "effects.vdw.cutoff",
+                self.cutoff,
+                &format!("above the LJ zero-force distance {r0:.6} nm"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn build(&self, setup: &Setup) -> Result<Option<Box<dyn Effect>>> {
+        let ctx = &setup.ctx;
+        let mut v = Vdw::new(self.law(), self.skin, self.bonded_pairs, &ctx.net.x0);
+        v.section = self.clone();
+        // The dimensionless strength: adhesion energy per length of two straight touching
+        // fibres over the fracture energy per length ½ E A s_c².
+        let mat = setup.material;
+        let sc = setup
+            .sections
+            .breakage
+            .as_ref()
+            .map_or(super::breakage::Breakage::default().critical_strain, |b| {
+                b.critical_strain
+            });
+        let area = mat.area();
+        let adhesion = adhesion_per_length(&v.law, area * ctx.net.spacing, ctx.net.spacing);
+        let fracture = 0.5 * mat.youngs_modulus * area * sc * sc;
+        v.numbers = Some((adhesion, fracture));
+        Ok(Some(Box::new(v)))
+    }
+}
 
 /// No bond tags this pair.
 const UNTAGGED: u32 = u32::MAX;
@@ -26,9 +165,9 @@ pub struct Vdw {
     pub law: LjLaw,
     pub skin: f64,
     pub rule: BondedPairs,
-    volume: Vec<f64>,
-    fibre: Vec<u32>,
-    /// Reference x and y of each node, to know its side of the cut planes.
+    /// The scene section (for the LAMMPS coefficients, written from the scene's numbers).
+    section: VdwSection,
+    /// Side of each node of the cut planes x = 0 and y = 0 (by reference position).
     side: Vec<[bool; 2]>,
     off: Vec<u32>,
     nbr: Vec<u32>,
@@ -39,23 +178,20 @@ pub struct Vdw {
     /// Pairs (i on the negative side, j on the positive side, tag) across x = 0 and y = 0.
     cross: [Vec<(u32, u32, u32)>; 2],
     pub rebuilds: u64,
+    /// LJ energy crosslinked pairs took on when their bonds broke, negated (zJ).
+    switched_on: f64,
+    /// Adhesion and fracture energy per length (zJ/nm) for the report.
+    numbers: Option<(f64, f64)>,
 }
 
 impl Vdw {
-    pub fn new(
-        law: LjLaw,
-        skin: f64,
-        rule: BondedPairs,
-        volume: Vec<f64>,
-        fibre: Vec<u32>,
-        x0: &[Vector3<f64>],
-    ) -> Self {
+    /// A vdW effect with an empty list over nodes at reference positions `x0`.
+    pub fn new(law: LjLaw, skin: f64, rule: BondedPairs, x0: &[Vector3<f64>]) -> Self {
         Vdw {
             law,
             skin,
             rule,
-            volume,
-            fibre,
+            section: VdwSection::default(),
             side: x0.iter().map(|p| [p.x < 0.0, p.y < 0.0]).collect(),
             off: Vec::new(),
             nbr: Vec::new(),
@@ -64,6 +200,8 @@ impl Vdw {
             any_tag: false,
             cross: [Vec::new(), Vec::new()],
             rebuilds: 0,
+            switched_on: 0.0,
+            numbers: None,
         }
     }
 
@@ -85,105 +223,40 @@ impl Vdw {
         out
     }
 
-    /// Rebuilds the list at positions `x` if it may have become stale (or was never built).
-    /// A pair can only have closed in from beyond cutoff + skin to within the cut-off if its
-    /// two nodes together moved more than `skin`, so the list is exact as long as the two
-    /// largest displacements since the build sum to at most `skin`. Returns whether it rebuilt.
-    pub fn update(&mut self, x: &[Vector3<f64>], bonds: Option<&Bonds>) -> bool {
-        if !self.x_build.is_empty() {
-            let (d1, d2) = x
-                .par_iter()
-                .with_min_len(MIN_LEN)
-                .zip(self.x_build.par_iter())
-                .fold(
-                    || (0.0, 0.0),
-                    |t, (a, b)| top_two(t, ((a - b).norm_squared(), 0.0)),
-                )
-                .reduce(|| (0.0, 0.0), top_two);
-            if d1.sqrt() + d2.sqrt() <= self.skin {
-                return false;
-            }
+    /// Whether the list may have become stale since it was built at `x_build`: a pair can
+    /// only have closed in from beyond cutoff + skin to within the cut-off if its two nodes
+    /// together moved more than `skin`, so the list is exact as long as the two largest
+    /// displacements since the build sum to at most `skin`.
+    fn stale(&self, x: &[Vector3<f64>]) -> bool {
+        if self.x_build.is_empty() {
+            return true;
         }
-        self.rebuild(x, bonds);
-        true
+        let (d1, d2) = x
+            .par_iter()
+            .with_min_len(MIN_LEN)
+            .zip(self.x_build.par_iter())
+            .fold(
+                || (0.0, 0.0),
+                |t, (a, b)| top_two(t, ((a - b).norm_squared(), 0.0)),
+            )
+            .reduce(|| (0.0, 0.0), top_two);
+        d1.sqrt() + d2.sqrt() > self.skin
     }
 
-    /// Positions of the last build (checkpoints).
-    pub fn build_positions(&self) -> &[Vector3<f64>] {
-        &self.x_build
-    }
-
-    /// Restores a list built at `x_build` after `rebuilds` builds: the list is a pure
-    /// function of the build positions, so rebuilding there gives the same list.
-    pub fn restore(&mut self, x_build: &[Vector3<f64>], rebuilds: u64, bonds: Option<&Bonds>) {
-        self.rebuild(x_build, bonds);
-        self.rebuilds = rebuilds;
-    }
-
-    /// Rebuilds the list now, moved or not (benchmarks).
-    pub fn update_forced(&mut self, x: &[Vector3<f64>], bonds: Option<&Bonds>) {
-        self.rebuild(x, bonds);
-    }
-
-    fn rebuild(&mut self, x: &[Vector3<f64>], bonds: Option<&Bonds>) {
+    /// Rebuilds the list at `x`: every pair of nodes of different fibres within
+    /// cutoff + skin, with the scene's rule for crosslinked pairs.
+    pub fn rebuild(&mut self, x: &[Vector3<f64>], fibre: &[u32], topo: &Topology, tags: bool) {
         let reach = self.law.cutoff + self.skin;
-        let index = PointIndex::new_for_radius(x, reach);
-        let breakage_on = bonds.is_some_and(|b| b.breakage.is_some());
-        let (fibre, rule) = (&self.fibre, self.rule);
-        // One kd-tree query per run of GROUP consecutive nodes (a fibre is a chain, so they sit
-        // close together): a ball around the run's centre that covers every node's ball, then
-        // the exact test per node. Far fewer tree walks for the same exact list.
-        const GROUP: usize = 8;
-        let mut groups = Vec::with_capacity(x.len() / GROUP + 1);
-        let mut start = 0;
-        for i in 1..=x.len() {
-            if i == x.len() || i - start == GROUP || fibre[i] != fibre[start] {
-                groups.push(start..i);
-                start = i;
+        let lists = candidate_lists(x, fibre, reach, |i, j| {
+            let bond = topo
+                .between(i, j as usize)
+                .filter(|&b| topo.kind[b] == BondKind::Crosslink);
+            match (bond, self.rule) {
+                (None, _) | (Some(_), BondedPairs::Include) => Some(UNTAGGED),
+                (Some(_), BondedPairs::ExcludeAlways) => None,
+                (Some(b), BondedPairs::ExcludeWhileBonded) => tags.then_some(b as u32),
             }
-        }
-        let r2 = reach * reach;
-        let lists: Vec<Vec<(u32, u32)>> = groups
-            .into_par_iter()
-            .with_min_len(32)
-            .flat_map_iter(|nodes| {
-                let centre =
-                    nodes.clone().fold(Vector3::zeros(), |c, i| c + x[i]) / nodes.len() as f64;
-                let spread = nodes
-                    .clone()
-                    .map(|i| (x[i] - centre).norm())
-                    .fold(0.0, f64::max);
-                let mut candidates = Vec::new();
-                index.within(x, &centre, reach + spread, &mut candidates);
-                nodes
-                    .map(move |i| {
-                        candidates
-                            .iter()
-                            .copied()
-                            .filter(|&j| {
-                                fibre[j as usize] != fibre[i]
-                                    && (x[j as usize] - x[i]).norm_squared() <= r2
-                            })
-                            .filter_map(|j| {
-                                let bond = bonds.and_then(|bs| {
-                                    bs.between(i, j as usize)
-                                        .filter(|&b| bs.kind[b] == BondKind::Crosslink)
-                                });
-                                match (bond, rule) {
-                                    (None, _) | (Some(_), BondedPairs::Include) => {
-                                        Some((j, UNTAGGED))
-                                    }
-                                    (Some(_), BondedPairs::ExcludeAlways) => None,
-                                    (Some(b), BondedPairs::ExcludeWhileBonded) => {
-                                        breakage_on.then_some((j, b as u32))
-                                    }
-                                }
-                            })
-                            .collect::<Vec<_>>()
-                    })
-                    .collect::<Vec<_>>()
-            })
-            .collect();
+        });
         self.off.clear();
         self.nbr.clear();
         self.tag.clear();
@@ -216,41 +289,26 @@ impl Vdw {
     }
 
     #[inline(always)]
-    fn active(tag: u32, broken: Option<&Breakage>) -> bool {
+    fn active(tag: u32, broken: Option<&BreakState>) -> bool {
         tag == UNTAGGED || broken.is_some_and(|br| br.is_broken(tag as usize))
     }
 
     /// Force on i from j (pN).
     #[inline(always)]
-    fn pair_force(&self, x: &[Vector3<f64>], i: usize, j: usize) -> Vector3<f64> {
+    fn pair_force(&self, x: &[Vector3<f64>], volume: &[f64], i: usize, j: usize) -> Vector3<f64> {
         let d = x[j] - x[i];
         let r2 = d.norm_squared();
         if r2 == 0.0 {
             // Coincident nodes: no direction to push along.
             return Vector3::zeros();
         }
-        d * (self.law.de_dr_over_r(r2) * self.volume[i] * self.volume[j])
-    }
-
-    /// Adds the vdW force on every node to `forces`.
-    pub fn add_forces(
-        &self,
-        x: &[Vector3<f64>],
-        bonds: Option<&Bonds>,
-        forces: &mut [Vector3<f64>],
-    ) {
-        let broken = bonds.and_then(|b| b.breakage.as_ref());
-        if self.any_tag {
-            self.add_forces_impl::<true>(x, broken, forces)
-        } else {
-            self.add_forces_impl::<false>(x, broken, forces)
-        }
+        d * (self.law.de_dr_over_r(r2) * volume[i] * volume[j])
     }
 
     fn add_forces_impl<const TAGGED: bool>(
         &self,
         x: &[Vector3<f64>],
-        broken: Option<&Breakage>,
+        ctx: &Ctx,
         forces: &mut [Vector3<f64>],
     ) {
         forces
@@ -260,58 +318,318 @@ impl Vdw {
             .for_each(|(i, fi)| {
                 let mut acc = Vector3::zeros();
                 for e in self.off[i] as usize..self.off[i + 1] as usize {
-                    if TAGGED && !Self::active(self.tag[e], broken) {
+                    if TAGGED && !Self::active(self.tag[e], ctx.breaks) {
                         continue;
                     }
-                    acc += self.pair_force(x, i, self.nbr[e] as usize);
+                    acc += self.pair_force(x, ctx.volume, i, self.nbr[e] as usize);
                 }
                 *fi += acc;
             });
     }
+}
 
-    /// vdW energy (zJ).
-    pub fn energy(&self, x: &[Vector3<f64>], bonds: Option<&Bonds>) -> f64 {
-        let broken = bonds.and_then(|b| b.breakage.as_ref());
+/// For every node i, the nodes j of other fibres within `reach` at positions `x`, each with
+/// the tag `keep(i, j)` gives it (None drops the pair), in increasing j.
+///
+/// One kd-tree query per run of GROUP consecutive nodes (a fibre is a chain, so they sit
+/// close together): a ball around the run's centre that covers every node's ball, then the
+/// exact test per node. Far fewer tree walks for the same exact list.
+fn candidate_lists(
+    x: &[Vector3<f64>],
+    fibre: &[u32],
+    reach: f64,
+    keep: impl Fn(usize, u32) -> Option<u32> + Sync,
+) -> Vec<Vec<(u32, u32)>> {
+    const GROUP: usize = 8;
+    let index = PointIndex::new_for_radius(x, reach);
+    let mut groups = Vec::with_capacity(x.len() / GROUP + 1);
+    let mut start = 0;
+    for i in 1..=x.len() {
+        if i == x.len() || i - start == GROUP || fibre[i] != fibre[start] {
+            groups.push(start..i);
+            start = i;
+        }
+    }
+    let r2 = reach * reach;
+    groups
+        .into_par_iter()
+        .with_min_len(32)
+        .flat_map_iter(|nodes| {
+            let centre = nodes.clone().fold(Vector3::zeros(), |c, i| c + x[i]) / nodes.len() as f64;
+            let spread = nodes
+                .clone()
+                .map(|i| (x[i] - centre).norm())
+                .fold(0.0, f64::max);
+            let mut candidates = Vec::new();
+            index.within(x, &centre, reach + spread, &mut candidates);
+            let keep = &keep;
+            nodes
+                .map(move |i| {
+                    candidates
+                        .iter()
+                        .copied()
+                        .filter(|&j| {
+                            fibre[j as usize] != fibre[i]
+                                && (x[j as usize] - x[i]).norm_squared() <= r2
+                        })
+                        .filter_map(|j| keep(i, j).map(|t| (j, t)))
+                        .collect::<Vec<_>>()
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+impl Effect for Vdw {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+
+    fn energy_column(&self) -> &'static str {
+        "vdw_zJ"
+    }
+
+    fn update(&mut self, x: &[Vector3<f64>], ctx: &Ctx) -> bool {
+        if !self.stale(x) {
+            return false;
+        }
+        self.rebuild(x, &ctx.net.fibre, ctx.topo, ctx.breaks.is_some());
+        true
+    }
+
+    fn rebuild_now(&mut self, x: &[Vector3<f64>], ctx: &Ctx) -> bool {
+        self.rebuild(x, &ctx.net.fibre, ctx.topo, ctx.breaks.is_some());
+        true
+    }
+
+    fn add_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]) {
+        if self.any_tag {
+            self.add_forces_impl::<true>(x, ctx, forces)
+        } else {
+            self.add_forces_impl::<false>(x, ctx, forces)
+        }
+    }
+
+    /// A crosslink that broke under `exclude_while_bonded` hands its node pair to the LJ law:
+    /// the pair's LJ energy appears at that moment (large and positive if the nodes sit in the
+    /// capped core), so it is booked against the energy the break released.
+    fn after_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx) {
+        let Some(br) = ctx.breaks else { return };
+        if self.rule != BondedPairs::ExcludeWhileBonded {
+            return;
+        }
+        for b in br.fresh() {
+            let b = b as usize;
+            if ctx.topo.kind[b] != BondKind::Crosslink {
+                continue;
+            }
+            let (i, j) = ctx.topo.pairs[b];
+            let (i, j) = (i as usize, j as usize);
+            let r = (x[j] - x[i]).norm();
+            self.switched_on -= self.law.energy(r) * ctx.volume[i] * ctx.volume[j];
+        }
+    }
+
+    /// Per-node sum of positive pair curvatures at positions x (pN/nm).
+    fn add_stiffness(&self, x: &[Vector3<f64>], ctx: &Ctx, k: &mut [f64]) {
+        k.par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .enumerate()
+            .for_each(|(i, ki)| {
+                *ki += (self.off[i] as usize..self.off[i + 1] as usize)
+                    .map(|e| {
+                        let j = self.nbr[e] as usize;
+                        self.law.curvature((x[j] - x[i]).norm()).max(0.0)
+                            * ctx.volume[i]
+                            * ctx.volume[j]
+                    })
+                    .sum::<f64>()
+            });
+    }
+
+    fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64 {
         0.5 * super::det_sum(x.len(), |i| {
             let mut e = 0.0;
             for k in self.off[i] as usize..self.off[i + 1] as usize {
-                if !Self::active(self.tag[k], broken) {
+                if !Self::active(self.tag[k], ctx.breaks) {
                     continue;
                 }
                 let j = self.nbr[k] as usize;
-                e += self.law.energy((x[j] - x[i]).norm()) * self.volume[i] * self.volume[j];
+                e += self.law.energy((x[j] - x[i]).norm()) * ctx.volume[i] * ctx.volume[j];
             }
             e
         })
     }
 
-    /// Force that the positive side exerts on the negative side across plane 0 (x = 0) or
-    /// 1 (y = 0) through vdW pairs (pN).
-    pub fn cut_force(
-        &self,
-        x: &[Vector3<f64>],
-        bonds: Option<&Bonds>,
-        plane: usize,
-    ) -> Vector3<f64> {
-        let broken = bonds.and_then(|b| b.breakage.as_ref());
+    fn released(&self, _ctx: &Ctx) -> f64 {
+        self.switched_on
+    }
+
+    fn cut_force(&self, x: &[Vector3<f64>], ctx: &Ctx, plane: usize) -> Vector3<f64> {
         let mut f = Vector3::zeros();
         for &(i, j, t) in &self.cross[plane] {
-            if Self::active(t, broken) {
-                f += self.pair_force(x, i as usize, j as usize);
+            if Self::active(t, ctx.breaks) {
+                f += self.pair_force(x, ctx.volume, i as usize, j as usize);
             }
         }
         f
     }
 
-    /// Per-node sum of positive pair curvatures at positions x (pN/nm), for the stable step.
-    pub fn node_stiffness(&self, x: &[Vector3<f64>], i: usize) -> f64 {
-        (self.off[i] as usize..self.off[i + 1] as usize)
-            .map(|e| {
-                let j = self.nbr[e] as usize;
-                self.law.curvature((x[j] - x[i]).norm()).max(0.0) * self.volume[i] * self.volume[j]
-            })
-            .sum()
+    fn counter_columns(&self) -> &'static [&'static str] {
+        &["vdw_pairs", "neighbour_rebuilds"]
     }
+
+    fn counters(&self) -> Vec<u64> {
+        vec![(self.list_len() / 2) as u64, self.rebuilds]
+    }
+
+    fn report(&self) -> serde_json::Map<String, serde_json::Value> {
+        let mut m = serde_json::Map::new();
+        if let Some((adh, frac)) = self.numbers {
+            m.insert("vdw_adhesion_per_length".into(), adh.into());
+            m.insert("fracture_energy_per_length".into(), frac.into());
+            m.insert("vdw_strength_number".into(), (adh / frac).into());
+        }
+        m.insert("vdw_pairs".into(), (self.list_len() / 2).into());
+        m
+    }
+
+    fn save(&self) -> EffectState {
+        EffectState {
+            floats: vec![
+                (
+                    "x_build".into(),
+                    self.x_build.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+                ),
+                ("switched_on".into(), vec![self.switched_on]),
+            ],
+            counts: vec![("rebuilds".into(), vec![self.rebuilds])],
+        }
+    }
+
+    /// The list is a pure function of the build positions, so rebuilding there gives the
+    /// same list.
+    fn restore(&mut self, state: &EffectState, x: &[Vector3<f64>], ctx: &Ctx) -> Result<()> {
+        let bad = || {
+            crate::error::Error::Other(
+                "the checkpoint's vdW state does not match this scene".into(),
+            )
+        };
+        let xb = state.float("x_build").ok_or_else(bad)?;
+        if xb.len() != 3 * x.len() {
+            return Err(bad());
+        }
+        let x_build: Vec<Vector3<f64>> = xb
+            .chunks_exact(3)
+            .map(|c| Vector3::new(c[0], c[1], c[2]))
+            .collect();
+        self.rebuild(&x_build, &ctx.net.fibre, ctx.topo, ctx.breaks.is_some());
+        self.rebuilds = state
+            .count("rebuilds")
+            .and_then(|c| c.first().copied())
+            .ok_or_else(bad)?;
+        self.switched_on = state
+            .float("switched_on")
+            .and_then(|c| c.first().copied())
+            .ok_or_else(bad)?;
+        Ok(())
+    }
+
+    fn stiffness_hint(&self) -> &'static str {
+        "(nearly) on a node of another fibre under raw LJ: set `effects.vdw.core_radius` > 0 or move the nodes apart"
+    }
+
+    fn blames(&self, x: &[Vector3<f64>], ctx: &Ctx, p: usize) -> bool {
+        (self.off[p] as usize..self.off[p + 1] as usize).any(|e| {
+            !self
+                .pair_force(x, ctx.volume, p, self.nbr[e] as usize)
+                .iter()
+                .all(|c| c.is_finite())
+        })
+    }
+
+    fn lammps(&self, _ctx: &Ctx, settings: &LammpsSettings) -> Result<LammpsPart> {
+        Ok(lammps_part(self, settings))
+    }
+}
+
+/// vdW in LAMMPS: `pair_style lj/cut` with σ = a (α/β)^{1/6} and ε = strength β² V_p V_q/(4α)
+/// per atom-type pair, intra-fibre pairs excluded by molecule, crosslink-bonded pairs by
+/// `special_bonds`.
+fn lammps_part(v: &Vdw, settings: &LammpsSettings) -> LammpsPart {
+    let mut part = LammpsPart::default();
+    let p = &v.section;
+    part.styles
+        .push(format!("pair_style      lj/cut {:?}", p.cutoff));
+    let f12 = match v.rule {
+        BondedPairs::Include => "1.0",
+        _ => "0.0",
+    };
+    // 1-2 pairs of different fibres are crosslink-bonded pairs; along a fibre the molecule
+    // exclusion removes every pair anyway. Coulomb weights match so that LAMMPS keeps only
+    // 1-2 special lists (1-3 and 1-4 weights of 1 need none).
+    part.special_bonds = Some(format!(
+        "special_bonds   lj {f12} 1.0 1.0 coul {f12} 1.0 1.0"
+    ));
+    let sigma = p.a * (p.alpha / p.beta).powf(1.0 / 6.0);
+    for (i, vi) in settings.type_volume.iter().enumerate() {
+        for (j, vj) in settings.type_volume.iter().enumerate().skip(i) {
+            let eps = p.strength * p.beta * p.beta * vi * vj / (4.0 * p.alpha);
+            part.settings.push(format!(
+                "pair_coeff      {} {} {eps:?} {sigma:?}",
+                i + 1,
+                j + 1
+            ));
+        }
+    }
+    part.settings.push(format!(
+        "pair_modify     shift {}",
+        if p.shift { "yes" } else { "no" }
+    ));
+    part.neighbor = vec![
+        format!("neighbor        {:?} bin", p.skin),
+        "neigh_modify    every 1 delay 0 check yes exclude molecule/intra all".into(),
+    ];
+    part.energy = Some("evdwl");
+    part.forces_deck = vec![
+        "compute         vdwx negx group/group posx pair yes".into(),
+        "compute         vdwy negy group/group posy pair yes".into(),
+    ];
+    part.forces_thermo = vec!["c_vdwx[1]".into(), "c_vdwy[2]".into()];
+    for (plane, c) in [("x0", "vdwx"), ("y0", "vdwy")] {
+        part.forces_prints.push(format!(
+            "cut_force_vdw_{plane}_pN $(c_{c}[1]:%.17g) $(c_{c}[2]:%.17g) $(c_{c}[3]:%.17g)"
+        ));
+    }
+    if p.core_radius > 0.0 {
+        part.warnings.push(format!(
+            "effects.vdw.core_radius = {} nm: lj/cut has no capped core; forces differ for any \
+             LJ-active pair closer than that",
+            p.core_radius
+        ));
+    }
+    part
+}
+
+/// Adhesion energy per unit length (zJ/nm, positive) of two parallel straight fibres of node
+/// spacing Δ at their most favourable distance: the minimum over d of −Σ_k w(√(d² + (kΔ)²)) V²/Δ.
+pub fn adhesion_per_length(law: &LjLaw, v: f64, spacing: f64) -> f64 {
+    let per_node = |d: f64| -> f64 {
+        let kmax = (law.cutoff / spacing).ceil() as i64 + 1;
+        (-kmax..=kmax)
+            .map(|k| law.energy((d * d + (k as f64 * spacing).powi(2)).sqrt()))
+            .sum::<f64>()
+            * v
+            * v
+    };
+    let r0 = law.zero_force_distance();
+    let mut best = 0.0f64;
+    let mut d = 0.8 * r0;
+    while d < law.cutoff {
+        best = best.min(per_node(d));
+        d += 1e-3;
+    }
+    -best / spacing
 }
 
 /// Merges two (largest, second largest) pairs of squared displacements.
@@ -328,8 +646,7 @@ fn top_two(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::network::generate::generate;
-    use crate::scene::Generate;
+    use crate::network::generate::{generate, Generate};
 
     /// The grouped, 2-D-indexed rebuild gives exactly the brute-force list of inter-fibre pairs
     /// within cutoff + skin, in a thin generated network and in a thick one.
@@ -352,15 +669,10 @@ mod tests {
             };
             let net = generate(&g, seed);
             let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
-            let mut v = Vdw::new(
-                law,
-                0.7,
-                BondedPairs::Include,
-                vec![1.0; net.nodes()],
-                net.fibre.clone(),
-                &net.x0,
-            );
-            assert!(v.update(&net.x0, None));
+            let mut v = Vdw::new(law, 0.7, BondedPairs::Include, &net.x0);
+            let topo = Topology::empty(net.nodes(), vec![]);
+            assert!(v.stale(&net.x0));
+            v.rebuild(&net.x0, &net.fibre, &topo, false);
             let want: Vec<(u32, u32)> = crate::neighbours::pairs_within_brute(&net.x0, 3.7)
                 .into_iter()
                 .filter(|&(i, j)| net.fibre[i as usize] != net.fibre[j as usize])
@@ -379,19 +691,13 @@ mod tests {
             Vector3::new(20.0, 0.0, 0.0),
         ];
         let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
-        let mut v = Vdw::new(
-            law,
-            1.0,
-            BondedPairs::Include,
-            vec![1.0; 3],
-            vec![0, 1, 2],
-            &x0,
-        );
-        assert!(v.update(&x0, None));
+        let mut v = Vdw::new(law, 1.0, BondedPairs::Include, &x0);
+        let topo = Topology::empty(3, vec![]);
+        v.rebuild(&x0, &[0, 1, 2], &topo, false);
         let mut x = x0.clone();
         x[0].x += 0.9; // one node moving 0.9 < skin: no pair can have closed in by more
-        assert!(!v.update(&x, None));
+        assert!(!v.stale(&x));
         x[1].x -= 0.2; // 0.9 + 0.2 > skin
-        assert!(v.update(&x, None));
+        assert!(v.stale(&x));
     }
 }

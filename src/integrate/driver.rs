@@ -5,9 +5,10 @@
 use super::Simulation;
 use crate::error::{Error, Result};
 use crate::io::{atomic, checkpoint, vtk};
-use crate::measure::HistoryRow;
-use crate::model::{Derived, Model};
+use crate::measure::History;
+use crate::model::Derived;
 use crate::scene::LoadedScene;
+use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -26,7 +27,7 @@ pub struct RunOptions {
     pub resume: bool,
 }
 
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[allow(non_snake_case)] // unit suffixes name the columns: force_x_pN, work_zJ
 pub struct Summary {
     pub title: String,
@@ -35,7 +36,7 @@ pub struct Summary {
     pub steps: u64,
     pub dt_ns: f64,
     pub dt_bound_ns: Option<f64>,
-    /// Lowest bound met during the run (at vdW list rebuilds) and when (ns).
+    /// Lowest bound met during the run (when an effect's pairs changed) and when (ns).
     pub dt_bound_lowest_ns: Option<f64>,
     pub dt_bound_lowest_time_ns: Option<f64>,
     /// Set when the time step was above a bound met during the run.
@@ -55,12 +56,24 @@ pub struct Summary {
     pub energy_residual_end_zJ: f64,
     pub broken_bonds: usize,
     pub broken_crosslinks: usize,
-    pub neighbour_rebuilds: u64,
+    /// The effects' counters at the end (e.g. `neighbour_rebuilds`), merged.
+    #[serde(flatten)]
+    pub counters: std::collections::BTreeMap<String, u64>,
     pub vtk_frames: usize,
     /// Step of the checkpoint this run continued from, if it resumed.
     pub resumed_from_step: Option<u64>,
     pub stopped: Option<String>,
     pub derived: Derived,
+}
+
+impl Summary {
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        serde_json::from_str(&text).map_err(|e| Error::Parse {
+            path: path.to_path_buf(),
+            message: format!("not a perinet summary: {e}"),
+        })
+    }
 }
 
 /// Steps at which something is written.
@@ -112,29 +125,25 @@ impl Schedule {
 
 struct Writer {
     out: PathBuf,
-    rows: Vec<HistoryRow>,
+    history: History,
     frames: Vec<(f64, PathBuf)>,
 }
 
 impl Writer {
-    fn new(out: &Path) -> Result<Self> {
+    fn new(out: &Path, history: History) -> Result<Self> {
         std::fs::create_dir_all(out.join("vtk")).map_err(|e| Error::io(out, e))?;
         Ok(Writer {
             out: out.to_path_buf(),
-            rows: Vec::new(),
+            history,
             frames: Vec::new(),
         })
     }
 
     fn flush_history(&self) -> Result<()> {
-        let mut text = String::with_capacity(256 * (self.rows.len() + 1));
-        text.push_str(HistoryRow::HEADER);
-        text.push('\n');
-        for r in &self.rows {
-            text.push_str(&r.csv());
-            text.push('\n');
-        }
-        atomic::write(&self.out.join("history.csv"), text.as_bytes())
+        atomic::write(
+            &self.out.join("history.csv"),
+            self.history.to_csv().as_bytes(),
+        )
     }
 
     fn frame(&mut self, sim: &Simulation, name: &str, in_series: bool) -> Result<()> {
@@ -146,8 +155,7 @@ impl Writer {
         write_frame(sim, &path)?;
         if in_series {
             self.frames.push((sim.state.t, path));
-            vtk::write_pvd(&self.out.join("run.pvd"), &self.frames)
-                .map_err(|e| Error::Other(e.to_string()))?;
+            vtk::write_pvd(&self.out.join("run.pvd"), &self.frames)?;
         }
         Ok(())
     }
@@ -156,12 +164,14 @@ impl Writer {
 /// Writes the current state of a simulation as one `.vtp`.
 pub fn write_frame(sim: &Simulation, path: &Path) -> Result<()> {
     let m = &sim.model;
-    let n = m.net.nodes();
     let disp = sim.displacement();
-    let damage = m
-        .bonds
-        .as_ref()
-        .map_or_else(|| vec![0.0; n], |b| b.damage(n));
+    let damage = m.damage();
+    let ctx = m.ctx();
+    let extra: Vec<(String, Vec<f64>)> = m
+        .effects
+        .iter()
+        .flat_map(|e| e.point_data(&sim.state.x, &ctx))
+        .collect();
     let frame = vtk::VtkFrame {
         time: sim.state.t,
         positions: &sim.state.x,
@@ -170,8 +180,9 @@ pub fn write_frame(sim: &Simulation, path: &Path) -> Result<()> {
         force: &sim.state.f,
         damage: &damage,
         fibre: &m.net.fibre,
+        extra: &extra,
     };
-    vtk::write_vtp(path, &m.net.offsets, &frame).map_err(|e| Error::Other(e.to_string()))
+    vtk::write_vtp(path, &m.net.offsets, &frame)
 }
 
 fn progress(steps: u64, quiet: bool) -> indicatif::ProgressBar {
@@ -204,49 +215,52 @@ pub fn run_observed(
     super::with_threads(opts.threads, || run_in_pool(ls, opts, observer))?
 }
 
+/// The checkpoint to resume from, if asked and present, checked against the scene.
+fn saved_state(
+    ls: &LoadedScene,
+    opts: &RunOptions,
+    digest: u64,
+) -> Result<Option<checkpoint::Checkpoint>> {
+    if !(opts.resume && opts.out.join(CHECKPOINT).exists()) {
+        return Ok(None);
+    }
+    let c = checkpoint::read(&opts.out.join(CHECKPOINT))?;
+    if c.scene_digest != digest {
+        return Err(Error::Other(format!(
+            "{}: the checkpoint in {} is of another scene; remove it or choose another --out",
+            ls.path.display(),
+            opts.out.display()
+        )));
+    }
+    Ok(Some(c))
+}
+
 fn run_in_pool(
     ls: &LoadedScene,
     opts: &RunOptions,
     observer: &mut (dyn FnMut(&Simulation) + Send),
 ) -> Result<Summary> {
-    let model = Model::build(ls)?;
-    let steps = model.derived.steps;
-    let dt = model.derived.dt;
-    if let (Some(b), true) = (
-        model.derived.dt_bound,
-        dt > model.derived.dt_bound.unwrap_or(f64::INFINITY),
-    ) {
+    let mut sim = Simulation::from_scene(ls)?;
+    let (steps, dt) = (sim.time_step.steps, sim.dt);
+    if let Some(b) = sim.time_step.bound.filter(|&b| dt > b) {
         eprintln!("warning: time step {dt} ns is above the stable bound {b} ns (allow_unstable_dt = true)");
     }
     let schedule = Schedule::new(ls, dt, steps);
     let digest = checkpoint::digest(&serde_json::to_string(&ls.scene).expect("scene serialises"));
-    let saved = if opts.resume && opts.out.join(CHECKPOINT).exists() {
-        let c = checkpoint::read(&opts.out.join(CHECKPOINT))?;
-        if c.scene_digest != digest {
-            return Err(Error::Other(format!(
-                "{}: the checkpoint in {} is of another scene; remove it or choose another --out",
-                ls.path.display(),
-                opts.out.display()
-            )));
-        }
-        Some(c)
-    } else {
-        None
-    };
-    let mut writer = Writer::new(&opts.out)?;
+    let saved = saved_state(ls, opts, digest)?;
+    let mut writer = Writer::new(&opts.out, History::new(sim.columns()))?;
     let started = Instant::now();
-    let mut sim = Simulation::new(model);
     let resumed_from_step = saved.as_ref().map(|c| c.step);
     match saved {
         Some(c) => {
             sim.restore(&c)?;
-            writer.rows = c.rows;
+            writer.history = c.history;
             writer.frames = c.frames;
         }
         None => {
             let first = sim.sample();
             observer(&sim);
-            writer.rows.push(first);
+            writer.history.rows.push(first);
             if schedule.vtk(0, steps) {
                 writer.frame(&sim, "frame_000000.vtp", true)?;
             }
@@ -254,35 +268,24 @@ fn run_in_pool(
     }
     let bar = progress(steps, opts.quiet);
     bar.set_position(sim.state.step);
-    let mut stopped = None;
     let mut failure = None;
     while sim.state.step < steps {
         if let Err(nf) = sim.step() {
-            let saved = opts.out.join("last_good.vtp");
             writer.frame(&sim, "last_good.vtp", false)?;
-            stopped = Some(format!(
-                "non-finite force at step {} (t = {} ns), node {}, {}",
-                nf.step, nf.time, nf.node, nf.effect
-            ));
-            failure = Some(Error::NonFinite {
-                step: nf.step,
-                time: nf.time,
-                node: nf.node,
-                effect: nf.effect,
-                saved,
-            });
+            failure = Some(nf);
             break;
         }
         let s = sim.state.step;
         if schedule.history(s, steps) {
             let row = sim.sample();
             observer(&sim);
-            writer.rows.push(row);
             bar.set_position(s);
             bar.set_message(format!(
                 "strain {:.3}  broken {}",
-                row.strain, row.broken_bonds
+                row.strain,
+                row.broken.map_or(0, |b| b.0)
             ));
+            writer.history.rows.push(row);
         }
         if schedule.vtk(s, steps) {
             writer.frame(&sim, &format!("frame_{s:06}.vtp"), true)?;
@@ -290,42 +293,74 @@ fn run_in_pool(
         }
         if schedule.checkpoint(s, steps) {
             writer.flush_history()?;
-            let c = sim.checkpoint(digest, &writer.rows, &writer.frames);
+            let c = sim.checkpoint(digest, &writer.history, &writer.frames);
             checkpoint::write(&opts.out.join(CHECKPOINT), &c)?;
         }
     }
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     writer.flush_history()?;
-    let warning = sim.bound_seen.filter(|&(b, _)| dt > b).map(|(b, t)| {
-        format!(
-            "the time step {dt} ns was above the stable bound {b} ns met at t = {t} ns, when vdW contact had stiffened the network; lower run.dt_fraction"
-        )
-    });
-    if let Some(w) = &warning {
+    let summary = summarise(ls, &sim, &writer, wall, resumed_from_step, failure.as_ref());
+    if let Some(w) = &summary.warning {
         eprintln!("warning: {w}");
     }
-    let rows = &writer.rows;
-    let last = *rows.last().expect("row at t = 0");
-    let peak = |get: fn(&HistoryRow) -> f64| {
-        rows.iter().fold((f64::NEG_INFINITY, 0.0), |(best, t), r| {
-            if get(r) > best {
-                (get(r), r.time_ns)
-            } else {
-                (best, t)
-            }
-        })
+    let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+    atomic::write(&opts.out.join("summary.json"), json.as_bytes())?;
+    match failure {
+        Some(failure) => Err(Error::NonFinite {
+            failure,
+            saved: opts.out.join("last_good.vtp"),
+        }),
+        None => Ok(summary),
+    }
+}
+
+/// The summary of a run that has ended (finished or stopped by `failure`).
+fn summarise(
+    ls: &LoadedScene,
+    sim: &Simulation,
+    writer: &Writer,
+    wall: f64,
+    resumed_from_step: Option<u64>,
+    failure: Option<&crate::error::NonFinite>,
+) -> Summary {
+    let dt = sim.dt;
+    let warning = sim.bound_seen.filter(|&(b, _)| dt > b).map(|(b, t)| {
+        format!(
+            "the time step {dt} ns was above the stable bound {b} ns met at t = {t} ns, when contact formed during the run had stiffened the network; lower run.dt_fraction"
+        )
+    });
+    let h = &writer.history;
+    let last = h.rows.last().expect("row at t = 0");
+    let raw_peak = |get: fn(&crate::measure::HistoryRow) -> f64| {
+        h.rows
+            .iter()
+            .fold((f64::NEG_INFINITY, 0.0), |(best, t), r| {
+                if get(r) > best {
+                    (get(r), r.time_ns)
+                } else {
+                    (best, t)
+                }
+            })
     };
-    let (px, tx) = peak(|r| r.force_x_pN);
-    let (py, ty) = peak(|r| r.force_y_pN);
+    let (px, tx) = raw_peak(|r| r.force_x_pN);
+    let (py, ty) = raw_peak(|r| r.force_y_pN);
     let done = sim.state.step;
-    let summary = Summary {
+    let (broken, broken_xl) = last.broken.unwrap_or((0, 0));
+    let counters = h
+        .columns
+        .counters
+        .iter()
+        .cloned()
+        .zip(last.counters.iter().copied())
+        .collect();
+    Summary {
         title: ls.scene.title.clone(),
         scene: ls.path.display().to_string(),
         threads: rayon::current_num_threads(),
         steps: done,
         dt_ns: dt,
-        dt_bound_ns: sim.model.derived.dt_bound,
+        dt_bound_ns: sim.time_step.bound,
         dt_bound_lowest_ns: sim.bound_seen.map(|b| b.0),
         dt_bound_lowest_time_ns: sim.bound_seen.map(|b| b.1),
         warning,
@@ -342,18 +377,17 @@ fn run_in_pool(
         work_end_zJ: last.work_zJ,
         grip_work_end_zJ: last.grip_work_zJ,
         energy_residual_end_zJ: last.energy_residual_zJ,
-        broken_bonds: last.broken_bonds,
-        broken_crosslinks: last.broken_crosslinks,
-        neighbour_rebuilds: last.neighbour_rebuilds,
+        broken_bonds: broken as usize,
+        broken_crosslinks: broken_xl as usize,
+        counters,
         vtk_frames: writer.frames.len(),
         resumed_from_step,
-        stopped,
-        derived: sim.model.derived.clone(),
-    };
-    let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
-    atomic::write(&opts.out.join("summary.json"), json.as_bytes())?;
-    match failure {
-        Some(e) => Err(e),
-        None => Ok(summary),
+        stopped: failure.map(|nf| {
+            format!(
+                "non-finite force at step {} (t = {} ns), node {}, {}",
+                nf.step, nf.time, nf.node, nf.effect
+            )
+        }),
+        derived: sim.derived(),
     }
 }

@@ -1,15 +1,19 @@
 //! Time integration: velocity Verlet over the model, with prescribed grip components held by
 //! zero inverse mass, and the per-step measurements that need every step (cut forces for the
-//! work integral, grip power for the energy balance).
+//! work integral, grip power for the energy balance). The stable step is in [`stable`], the
+//! run loop that writes files in [`driver`].
 
 pub mod driver;
+pub mod stable;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, NonFinite, Result};
 use crate::io::checkpoint::Checkpoint;
-use crate::measure::{CutForces, HistoryRow, Trapezoid};
-use crate::model::Model;
+use crate::measure::{Columns, CutForces, History, HistoryRow, Trapezoid};
+use crate::model::{Derived, Model};
+use crate::scene::LoadedScene;
 use nalgebra::Vector3;
 use rayon::prelude::*;
+use stable::TimeStep;
 
 pub struct State {
     pub x: Vec<Vector3<f64>>,
@@ -19,19 +23,11 @@ pub struct State {
     pub step: u64,
 }
 
-/// Why a step failed: the first node whose force went non-finite and the effect behind it.
-#[derive(Debug, Clone)]
-pub struct NonFinite {
-    pub step: u64,
-    pub time: f64,
-    pub node: usize,
-    pub effect: String,
-}
-
 pub struct Simulation {
     pub model: Model,
     pub state: State,
     pub dt: f64,
+    pub time_step: TimeStep,
     /// Per-component inverse mass, zero on prescribed components.
     inv_mass: Vec<Vector3<f64>>,
     pub cut: CutForces,
@@ -39,16 +35,21 @@ pub struct Simulation {
     pub grip_work: Trapezoid,
     /// Energies at t = 0, for the balance.
     e0: Option<f64>,
-    /// Lowest stable-step bound met at a neighbour-list rebuild (vdW pairs at their current
-    /// distances), and the time it was met: contact that forms during a run can be stiffer
-    /// than anything at the reference state.
+    /// Lowest stable-step bound met when an effect's pairs changed (vdW contact that forms
+    /// during a run can be stiffer than anything at the reference state), and when.
     pub bound_seen: Option<(f64, f64)>,
 }
 
 impl Simulation {
-    pub fn new(model: Model) -> Self {
+    /// A scene's model at its reference state with the scene's time step.
+    pub fn from_scene(ls: &LoadedScene) -> Result<Self> {
+        let model = Model::build(ls)?;
+        let step = stable::choose(ls, &model)?;
+        Ok(Simulation::new(model, step))
+    }
+
+    pub fn new(model: Model, time_step: TimeStep) -> Self {
         let n = model.net.nodes();
-        let dt = model.derived.dt;
         let inv_mass = (0..n).map(|p| model.load.free[p] / model.mass[p]).collect();
         let state = State {
             x: model.net.x0.clone(),
@@ -57,12 +58,16 @@ impl Simulation {
             t: 0.0,
             step: 0,
         };
+        let parts = model.effects.len();
         let mut sim = Simulation {
             model,
             state,
-            dt,
+            dt: time_step.dt,
+            time_step,
             inv_mass,
-            cut: CutForces::default(),
+            cut: CutForces {
+                parts: vec![[Vector3::zeros(); 2]; parts],
+            },
             work: Trapezoid::default(),
             grip_work: Trapezoid::default(),
             e0: None,
@@ -73,18 +78,16 @@ impl Simulation {
         sim
     }
 
+    /// What `perinet check` and the summary report.
+    pub fn derived(&self) -> Derived {
+        let s = &self.time_step;
+        self.model.derived(s.bound, s.dt, s.steps)
+    }
+
     fn compute_forces(&mut self) {
         let (model, state) = (&mut self.model, &mut self.state);
-        let before = model.vdw.as_ref().map_or(0, |v| v.rebuilds);
-        model.forces(&state.x, &mut state.f);
-        if model.vdw.as_ref().is_some_and(|v| v.rebuilds != before) {
-            let b = crate::model::stable_bound(
-                &model.mass,
-                model.bonds.as_ref(),
-                model.vdw.as_ref(),
-                &state.x,
-            );
-            if let Some(b) = b {
+        if model.forces(&state.x, &mut state.f) {
+            if let Some((b, _)) = stable::bound_at(model, &state.x) {
                 if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
                     self.bound_seen = Some((b, state.t));
                 }
@@ -94,34 +97,15 @@ impl Simulation {
 
     /// Cut forces and the two integrals that need every step.
     fn measure_step(&mut self) {
-        let cut = self.cut_forces();
-        self.cut = cut;
-        let m = &self.model;
-        if let Some(g) = &m.load.grips {
-            let n = cut.normal();
+        self.measure_cut();
+        if let Some(g) = &self.model.load.grips {
+            let n = self.cut.normal();
             let p = g.speed
                 * (if g.loaded[0] { n[0] } else { 0.0 } + if g.loaded[1] { n[1] } else { 0.0 });
             self.work.push(self.dt, p);
             self.grip_work
                 .push(self.dt, g.power(&self.state.v, &self.state.f));
         }
-    }
-
-    /// Cut-plane forces at the current state.
-    fn cut_forces(&self) -> CutForces {
-        let m = &self.model;
-        let x = &self.state.x;
-        let mut cut = CutForces::default();
-        if let Some(b) = &m.bonds {
-            cut.bond = [b.cut_force(x, 0), b.cut_force(x, 1)];
-        }
-        if let Some(vd) = &m.vdw {
-            cut.vdw = [
-                vd.cut_force(x, m.bonds.as_ref(), 0),
-                vd.cut_force(x, m.bonds.as_ref(), 1),
-            ];
-        }
-        cut
     }
 
     /// One velocity-Verlet step.
@@ -174,21 +158,15 @@ impl Simulation {
 
     /// Which effect made node p's force non-finite.
     fn blame(&self, p: usize) -> String {
-        let m = &self.model;
         if !self.state.x[p].iter().all(|c| c.is_finite()) {
             return "position (integration)".into();
         }
-        if let Some(b) = &m.bonds {
-            if b.incident(p)
-                .any(|k| !b.force(k, &self.state.x).iter().all(|c| c.is_finite()))
-            {
-                return "bonds".into();
-            }
-        }
-        if m.vdw.is_some() {
-            return "vdw".into();
-        }
-        "unknown".into()
+        let ctx = self.model.ctx();
+        self.model
+            .effects
+            .iter()
+            .find(|e| e.blames(&self.state.x, &ctx, p))
+            .map_or_else(|| "unknown".into(), |e| e.name().to_string())
     }
 
     pub fn kinetic_energy(&self) -> f64 {
@@ -204,19 +182,28 @@ impl Simulation {
             .map_or(0.0, |g| g.strain(self.state.t))
     }
 
-    /// A full history row at the current state (energies cost a pass over bonds and pairs).
+    /// The history columns of this model.
+    pub fn columns(&self) -> Columns {
+        let e = &self.model.effects;
+        Columns {
+            parts: e.iter().map(|e| e.name().to_string()).collect(),
+            energies: e.iter().map(|e| e.energy_column().to_string()).collect(),
+            breakage: self.model.breaks.is_some(),
+            counters: e
+                .iter()
+                .flat_map(|e| e.counter_columns().iter().map(|c| c.to_string()))
+                .collect(),
+        }
+    }
+
+    /// A full history row at the current state (energies cost a pass over every term).
     pub fn sample(&mut self) -> HistoryRow {
         let m = &self.model;
         let x = &self.state.x;
         let kinetic = self.kinetic_energy();
-        let elastic = m.bonds.as_ref().map_or(0.0, |b| b.energy(x));
-        let vdw = m
-            .vdw
-            .as_ref()
-            .map_or(0.0, |vd| vd.energy(x, m.bonds.as_ref()));
-        let released = m.bonds.as_ref().map_or(0.0, |b| b.released());
-        let (broken, broken_xl) = m.bonds.as_ref().map_or((0, 0), |b| b.broken_counts());
-        let total = kinetic + elastic + vdw + released;
+        let energies = m.energies(x);
+        let released = m.released();
+        let total = energies.iter().fold(kinetic, |a, e| a + e) + released;
         let e0 = *self.e0.get_or_insert(total);
         let n = self.cut.normal();
         HistoryRow {
@@ -225,21 +212,16 @@ impl Simulation {
             strain: self.strain(),
             force_x_pN: n[0],
             force_y_pN: n[1],
-            force_x_bond_pN: self.cut.bond[0].x,
-            force_x_vdw_pN: self.cut.vdw[0].x,
-            force_y_bond_pN: self.cut.bond[1].y,
-            force_y_vdw_pN: self.cut.vdw[1].y,
+            parts_x_pN: self.cut.parts.iter().map(|p| p[0].x).collect(),
+            parts_y_pN: self.cut.parts.iter().map(|p| p[1].y).collect(),
             work_zJ: self.work.value,
             grip_work_zJ: self.grip_work.value,
             kinetic_zJ: kinetic,
-            elastic_zJ: elastic,
-            vdw_zJ: vdw,
+            energies_zJ: energies,
             released_zJ: released,
             energy_residual_zJ: self.grip_work.value - (total - e0),
-            broken_bonds: broken,
-            broken_crosslinks: broken_xl,
-            vdw_pairs: m.vdw.as_ref().map_or(0, |vd| vd.list_len() / 2),
-            neighbour_rebuilds: m.vdw.as_ref().map_or(0, |vd| vd.rebuilds),
+            broken: m.broken_counts().map(|(b, x)| (b as u64, x as u64)),
+            counters: m.effects.iter().flat_map(|e| e.counters()).collect(),
         }
     }
 
@@ -247,18 +229,12 @@ impl Simulation {
     pub fn checkpoint(
         &self,
         scene_digest: u64,
-        rows: &[HistoryRow],
+        history: &History,
         frames: &[(f64, std::path::PathBuf)],
     ) -> Checkpoint {
         let arr = |v: &[Vector3<f64>]| v.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>();
         let m = &self.model;
-        let (broken, released) = match m.bonds.as_ref().and_then(|b| b.breakage.as_ref()) {
-            Some(br) => (
-                (0..br.broken.len()).map(|b| br.is_broken(b)).collect(),
-                (0..br.broken.len()).map(|b| br.released(b)).collect(),
-            ),
-            None => (Vec::new(), Vec::new()),
-        };
+        let (broken, released) = m.breaks.as_ref().map(|b| b.save()).unwrap_or_default();
         Checkpoint {
             format: crate::io::checkpoint::FORMAT,
             scene_digest,
@@ -269,14 +245,15 @@ impl Simulation {
             work: self.work.parts(),
             grip_work: self.grip_work.parts(),
             e0: self.e0,
+            bound_seen: self.bound_seen,
             broken,
             released,
-            vdw_x_build: m
-                .vdw
-                .as_ref()
-                .map_or_else(Vec::new, |v| arr(v.build_positions())),
-            vdw_rebuilds: m.vdw.as_ref().map_or(0, |v| v.rebuilds),
-            rows: rows.to_vec(),
+            effects: m
+                .effects
+                .iter()
+                .map(|e| (e.name().to_string(), e.save()))
+                .collect(),
+            history: history.clone(),
             frames: frames.to_vec(),
         }
     }
@@ -284,19 +261,15 @@ impl Simulation {
     /// Continues from a checkpoint of the same scene.
     pub fn restore(&mut self, c: &Checkpoint) -> Result<()> {
         let n = self.model.net.nodes();
-        let nb = self
-            .model
-            .bonds
-            .as_ref()
-            .and_then(|b| b.breakage.as_ref())
-            .map_or(0, |br| br.broken.len());
-        let nv = if self.model.vdw.is_some() { n } else { 0 };
+        let nb = self.model.breaks.as_ref().map_or(0, |b| b.len());
+        let names: Vec<&str> = self.model.effects.iter().map(|e| e.name()).collect();
+        let saved: Vec<&str> = c.effects.iter().map(|(n, _)| n.as_str()).collect();
         if c.x.len() != n
             || c.v.len() != n
             || c.f.len() != n
             || c.broken.len() != nb
             || c.released.len() != nb
-            || c.vdw_x_build.len() != nv
+            || names != saved
         {
             return Err(Error::Other(
                 "the checkpoint does not match this scene's network".into(),
@@ -315,15 +288,28 @@ impl Simulation {
         self.work = Trapezoid::from_parts(c.work);
         self.grip_work = Trapezoid::from_parts(c.grip_work);
         self.e0 = c.e0;
-        let m = &mut self.model;
-        if let Some(br) = m.bonds.as_ref().and_then(|b| b.breakage.as_ref()) {
+        self.bound_seen = c.bound_seen;
+        if let Some(br) = self.model.breaks.as_ref() {
             br.restore(&c.broken, &c.released);
         }
-        if let Some(v) = m.vdw.as_mut() {
-            v.restore(&vec(&c.vdw_x_build), c.vdw_rebuilds, m.bonds.as_ref());
+        let x = self.state.x.clone();
+        let (ctx, effects) = self.model.parts();
+        for (e, (_, state)) in effects.iter_mut().zip(&c.effects) {
+            e.restore(state, &x, &ctx)?;
         }
-        self.cut = self.cut_forces();
+        self.measure_cut();
         Ok(())
+    }
+
+    /// Cut forces at the current state without touching the integrals.
+    fn measure_cut(&mut self) {
+        let ctx = self.model.ctx();
+        for (part, e) in self.cut.parts.iter_mut().zip(&self.model.effects) {
+            *part = [
+                e.cut_force(&self.state.x, &ctx, 0),
+                e.cut_force(&self.state.x, &ctx, 1),
+            ];
+        }
     }
 
     /// Displacement of every node from its reference position.

@@ -1,14 +1,16 @@
 //! Checkpoints: everything a run needs to continue exactly where it stopped, so that a run
 //! killed at any moment and resumed writes the same history, bit for bit, as one that was
 //! never interrupted. Written atomically (bincode, exact doubles), checked against the scene
-//! it came from by a digest of the scene text.
+//! it came from by a digest of the scene text. Each effect saves its own state.
 
+use crate::effects::EffectState;
 use crate::error::{Error, Result};
+use crate::measure::History;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Bumped when the layout changes.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Checkpoint {
@@ -22,12 +24,14 @@ pub struct Checkpoint {
     pub work: (f64, Option<f64>),
     pub grip_work: (f64, Option<f64>),
     pub e0: Option<f64>,
+    pub bound_seen: Option<(f64, f64)>,
+    /// Break state: flags and released energies per bond (empty without breakage).
     pub broken: Vec<bool>,
     pub released: Vec<f64>,
-    pub vdw_x_build: Vec<[f64; 3]>,
-    pub vdw_rebuilds: u64,
+    /// Each effect's state, by effect name.
+    pub effects: Vec<(String, EffectState)>,
     /// The history rows and VTK frames written so far.
-    pub rows: Vec<crate::measure::HistoryRow>,
+    pub history: History,
     pub frames: Vec<(f64, std::path::PathBuf)>,
 }
 
@@ -48,7 +52,7 @@ pub fn read(path: &Path) -> Result<Checkpoint> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let c: Checkpoint = bincode::deserialize(&bytes).map_err(|e| Error::Parse {
         path: path.to_path_buf(),
-        message: format!("not a perinet checkpoint: {e}"),
+        message: format!("not a perinet checkpoint of this version: {e}"),
     })?;
     if c.format != FORMAT {
         return Err(Error::Parse {

@@ -12,7 +12,8 @@
 //! * each fibre with two or more nodes is one polyline (`Lines`), each
 //!   single-node fibre one vertex (`Verts`), empty fibres produce no cell;
 //! * point data: `displacement`, `velocity`, `force` (3 × Float64),
-//!   `damage` (Float64) and `fibre` (UInt32);
+//!   `damage` (Float64), `fibre` (UInt32) and any scalars the effects add
+//!   (e.g. `bending_zJ`);
 //! * cell data: `fibre` (UInt32).  VTK numbers PolyData cells verts first,
 //!   then lines, so the cell array follows that order, not fibre order.
 //!
@@ -21,10 +22,7 @@
 //! `vtkXMLPolyDataReader` (checked by `tests/vtk_readback.rs`).
 
 use nalgebra::Vector3;
-use std::fs::{self, File, OpenOptions};
-use std::io::{BufWriter, Write};
 use std::path::{Component, Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataSet, ElementType, IOBuffer, PolyDataPiece, Version,
@@ -47,18 +45,14 @@ pub struct VtkFrame<'a> {
     pub damage: &'a [f64],
     /// Fibre id per node.
     pub fibre: &'a [u32],
+    /// Further per-node scalars the effects provide (name, one value per node).
+    pub extra: &'a [(String, Vec<f64>)],
 }
 
 /// Failure to write a `.vtp` or `.pvd` file.  Every variant names the file
 /// that was being written, since a run writes hundreds of them.
 #[derive(Debug, thiserror::Error)]
 pub enum VtkError {
-    #[error("I/O error writing {path}: {source}", path = .path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
     #[error("vtkio failed to encode {path}: {source}", path = .path.display())]
     Vtk {
         path: PathBuf,
@@ -85,15 +79,15 @@ pub enum VtkError {
 /// order along the fibre.  The file is written to a temporary name in the
 /// same directory and renamed into place, so readers (e.g. ParaView watching
 /// a running simulation) never see a partial frame.
-pub fn write_vtp(path: &Path, fibre_offsets: &[usize], frame: &VtkFrame) -> Result<(), VtkError> {
+pub fn write_vtp(path: &Path, fibre_offsets: &[usize], frame: &VtkFrame) -> crate::Result<()> {
     validate(path, fibre_offsets, frame)?;
     let vtk = build_polydata(fibre_offsets, frame);
-    write_atomically(path, |w| {
-        vtk.write_xml(w).map_err(|source| VtkError::Vtk {
-            path: path.to_path_buf(),
-            source,
-        })
-    })
+    let mut bytes = Vec::new();
+    vtk.write_xml(&mut bytes).map_err(|source| VtkError::Vtk {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    crate::io::atomic::write(path, &bytes)
 }
 
 /// Writes a ParaView `.pvd` collection with one `DataSet` per `(time, file)`.
@@ -103,7 +97,7 @@ pub fn write_vtp(path: &Path, fibre_offsets: &[usize], frame: &VtkFrame) -> Resu
 /// to that directory or as paths that start with it (e.g. the same
 /// `out_dir.join(..)` that was passed to [`write_vtp`]); absolute paths
 /// elsewhere are kept absolute, which ParaView also accepts.
-pub fn write_pvd(path: &Path, entries: &[(f64, PathBuf)]) -> Result<(), VtkError> {
+pub fn write_pvd(path: &Path, entries: &[(f64, PathBuf)]) -> crate::Result<()> {
     let dir = path.parent().unwrap_or(Path::new(""));
     let mut xml = String::from(
         "<?xml version=\"1.0\"?>\n\
@@ -112,7 +106,7 @@ pub fn write_pvd(path: &Path, entries: &[(f64, PathBuf)]) -> Result<(), VtkError
     );
     for (time, file) in entries {
         if !time.is_finite() {
-            return Err(invalid(path, format!("non-finite timestep {time}")));
+            return Err(invalid(path, format!("non-finite timestep {time}")).into());
         }
         let rel = relative_to(dir, file);
         let rel = path_to_slash_string(&rel)
@@ -125,12 +119,7 @@ pub fn write_pvd(path: &Path, entries: &[(f64, PathBuf)]) -> Result<(), VtkError
         ));
     }
     xml.push_str("  </Collection>\n</VTKFile>\n");
-    write_atomically(path, |w| {
-        w.write_all(xml.as_bytes()).map_err(|source| VtkError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
-    })
+    crate::io::atomic::write(path, xml.as_bytes())
 }
 
 fn invalid(path: &Path, reason: String) -> VtkError {
@@ -149,6 +138,12 @@ fn validate(path: &Path, offsets: &[usize], frame: &VtkFrame) -> Result<(), VtkE
         ("damage", frame.damage.len()),
         ("fibre", frame.fibre.len()),
     ];
+    if let Some((name, v)) = frame.extra.iter().find(|(_, v)| v.len() != n) {
+        return Err(invalid(
+            path,
+            format!("point array `{name}` has length {}, expected {n}", v.len()),
+        ));
+    }
     for (field, actual) in lengths {
         if actual != n {
             return Err(VtkError::LengthMismatch {
@@ -224,7 +219,7 @@ fn build_polydata(offsets: &[usize], frame: &VtkFrame) -> Vtk {
     let mut cell_fibre = vert_fibre;
     cell_fibre.extend(line_fibre);
 
-    let point_data = vec![
+    let mut point_data = vec![
         // Marking displacement as the active vector lets ParaView's
         // "Warp By Vector" and glyph filters pick it without configuration.
         Attribute::DataArray(vtkio::model::DataArray {
@@ -237,6 +232,12 @@ fn build_polydata(offsets: &[usize], frame: &VtkFrame) -> Vtk {
         Attribute::scalars("damage", 1).with_data(frame.damage.to_vec()),
         Attribute::generic("fibre", 1).with_data(frame.fibre.to_vec()),
     ];
+    point_data.extend(
+        frame
+            .extra
+            .iter()
+            .map(|(name, v)| Attribute::scalars(name.as_str(), 1).with_data(v.clone())),
+    );
     let cell_data = vec![Attribute::generic("fibre", 1).with_data(cell_fibre)];
 
     Vtk {
@@ -309,66 +310,10 @@ fn xml_escape(s: &str) -> String {
     out
 }
 
-/// Removes the temporary file unless the rename succeeded, so that no error
-/// path (including a panic in the writer) leaves debris in the output folder.
-struct TempGuard {
-    path: PathBuf,
-    armed: bool,
-}
-
-impl Drop for TempGuard {
-    fn drop(&mut self) {
-        if self.armed {
-            let _ = fs::remove_file(&self.path);
-        }
-    }
-}
-
-fn write_atomically(
-    path: &Path,
-    fill: impl FnOnce(&mut BufWriter<&File>) -> Result<(), VtkError>,
-) -> Result<(), VtkError> {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let io_err = |source| VtkError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| invalid(path, "path has no file name".into()))?;
-    // Same directory as the target so the rename cannot cross filesystems;
-    // pid + counter keep concurrent writers (threads or processes) apart.
-    let tmp = path.with_file_name(format!(
-        ".{}.{}-{}.tmp",
-        name.to_string_lossy(),
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let file = OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&tmp)
-        .map_err(io_err)?;
-    let mut guard = TempGuard {
-        path: tmp,
-        armed: true,
-    };
-    let mut w = BufWriter::new(&file);
-    fill(&mut w)?;
-    w.flush().map_err(io_err)?;
-    drop(w);
-    // Without this a crash shortly after the rename can leave a truncated
-    // file under the final name on filesystems with delayed allocation.
-    file.sync_all().map_err(io_err)?;
-    drop(file);
-    fs::rename(&guard.path, path).map_err(io_err)?;
-    guard.armed = false;
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::fs;
 
     struct Data {
         pos: Vec<Vector3<f64>>,
@@ -414,6 +359,7 @@ mod tests {
                 force: &self.force,
                 damage: &self.damage,
                 fibre: &self.fibre,
+                extra: &[],
             }
         }
     }
@@ -486,12 +432,12 @@ mod tests {
         let err = write_vtp(&path, &offsets, &d.frame()).unwrap_err();
         assert!(matches!(
             err,
-            VtkError::LengthMismatch {
+            crate::Error::Vtk(VtkError::LengthMismatch {
                 field: "damage",
                 expected: 5,
                 actual: 4,
                 ..
-            }
+            })
         ));
         assert!(err.to_string().contains("bad.vtp"));
         assert!(dir_is_empty(dir.path()));
@@ -504,7 +450,10 @@ mod tests {
         let d = Data::new(&[0, 2, 5]);
         for offsets in [&[][..], &[0, 2][..], &[1, 2, 5][..], &[0, 4, 3, 5][..]] {
             let err = write_vtp(&path, offsets, &d.frame()).unwrap_err();
-            assert!(matches!(err, VtkError::Invalid { .. }), "{offsets:?}");
+            assert!(
+                matches!(err, crate::Error::Vtk(VtkError::Invalid { .. })),
+                "{offsets:?}"
+            );
         }
         assert!(dir_is_empty(dir.path()));
     }
@@ -515,7 +464,7 @@ mod tests {
         let path = dir.path().join("missing").join("f.vtp");
         let d = Data::new(&[0, 2]);
         let err = write_vtp(&path, &[0, 2], &d.frame()).unwrap_err();
-        assert!(matches!(err, VtkError::Io { .. }));
+        assert!(matches!(err, crate::Error::Io { .. }));
         assert!(err.to_string().contains("missing"));
     }
 
@@ -528,7 +477,7 @@ mod tests {
         fs::write(path.join("x"), "x").unwrap();
         let d = Data::new(&[0, 2]);
         let err = write_vtp(&path, &[0, 2], &d.frame()).unwrap_err();
-        assert!(matches!(err, VtkError::Io { .. }));
+        assert!(matches!(err, crate::Error::Io { .. }));
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
@@ -567,7 +516,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let pvd = dir.path().join("run.pvd");
         let err = write_pvd(&pvd, &[(f64::NAN, PathBuf::from("a.vtp"))]).unwrap_err();
-        assert!(matches!(err, VtkError::Invalid { .. }));
+        assert!(matches!(err, crate::Error::Vtk(VtkError::Invalid { .. })));
         assert!(dir_is_empty(dir.path()));
     }
 }

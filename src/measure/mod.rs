@@ -1,83 +1,37 @@
-//! What a run records: forces across the cut planes x = 0 and y = 0 (bond and vdW parts),
-//! energies, broken bonds, strain, and the work of paper Eq. 8 by the trapezoidal rule.
+//! What a run records: forces across the cut planes x = 0 and y = 0 (one part per effect),
+//! energies, broken bonds, strain, the work of paper Eq. 8 by the trapezoidal rule, and the
+//! one definition of "peak force" every report uses.
 //!
 //! Cut-plane force: the total force that the material on the positive side of the plane
 //! (by reference position) exerts on the material on the negative side, summed over every
-//! bond and vdW pair crossing it. Positive x-component across x = 0 means tension.
+//! term (bond, vdW pair, angle) with nodes on both sides. Positive x-component across x = 0
+//! means tension.
+//!
+//! The history's columns follow from the model: core columns every run has, then per effect
+//! its cut-force part, its energy and its counters, and the broken-bond counts with breakage.
+
+mod history;
+
+pub use history::{Columns, History, HistoryRow};
 
 use nalgebra::Vector3;
 
-/// Cut-plane forces split by effect, for planes x = 0 (index 0) and y = 0 (index 1).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+/// Cut-plane forces of each effect (in effect order), for planes x = 0 (index 0) and y = 0
+/// (index 1).
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct CutForces {
-    pub bond: [Vector3<f64>; 2],
-    pub vdw: [Vector3<f64>; 2],
+    pub parts: Vec<[Vector3<f64>; 2]>,
 }
 
 impl CutForces {
     pub fn total(&self, plane: usize) -> Vector3<f64> {
-        self.bond[plane] + self.vdw[plane]
+        self.parts
+            .iter()
+            .fold(Vector3::zeros(), |acc, p| acc + p[plane])
     }
     /// Normal components: F_x across x = 0 and F_y across y = 0.
     pub fn normal(&self) -> [f64; 2] {
         [self.total(0).x, self.total(1).y]
-    }
-}
-
-/// One row of `history.csv`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-#[allow(non_snake_case)] // unit suffixes name the columns: force_x_pN, work_zJ
-pub struct HistoryRow {
-    pub step: u64,
-    pub time_ns: f64,
-    pub strain: f64,
-    pub force_x_pN: f64,
-    pub force_y_pN: f64,
-    pub force_x_bond_pN: f64,
-    pub force_x_vdw_pN: f64,
-    pub force_y_bond_pN: f64,
-    pub force_y_vdw_pN: f64,
-    pub work_zJ: f64,
-    pub grip_work_zJ: f64,
-    pub kinetic_zJ: f64,
-    pub elastic_zJ: f64,
-    pub vdw_zJ: f64,
-    pub released_zJ: f64,
-    pub energy_residual_zJ: f64,
-    pub broken_bonds: usize,
-    pub broken_crosslinks: usize,
-    pub vdw_pairs: usize,
-    pub neighbour_rebuilds: u64,
-}
-
-impl HistoryRow {
-    pub const HEADER: &'static str = "step,time_ns,strain,force_x_pN,force_y_pN,force_x_bond_pN,force_x_vdw_pN,force_y_bond_pN,force_y_vdw_pN,work_zJ,grip_work_zJ,kinetic_zJ,elastic_zJ,vdw_zJ,released_zJ,energy_residual_zJ,broken_bonds,broken_crosslinks,vdw_pairs,neighbour_rebuilds";
-
-    /// The row as CSV; floats in shortest round-trip form so the file is exact.
-    pub fn csv(&self) -> String {
-        format!(
-            "{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{},{},{}",
-            self.step,
-            self.time_ns,
-            self.strain,
-            self.force_x_pN,
-            self.force_y_pN,
-            self.force_x_bond_pN,
-            self.force_x_vdw_pN,
-            self.force_y_bond_pN,
-            self.force_y_vdw_pN,
-            self.work_zJ,
-            self.grip_work_zJ,
-            self.kinetic_zJ,
-            self.elastic_zJ,
-            self.vdw_zJ,
-            self.released_zJ,
-            self.energy_residual_zJ,
-            self.broken_bonds,
-            self.broken_crosslinks,
-            self.vdw_pairs,
-            self.neighbour_rebuilds
-        )
     }
 }
 
@@ -108,6 +62,44 @@ impl Trapezoid {
     }
 }
 
+/// Centred moving average over `half` samples on each side.
+pub fn smooth(y: &[f64], half: usize) -> Vec<f64> {
+    (0..y.len())
+        .map(|i| {
+            let a = i.saturating_sub(half);
+            let b = (i + half + 1).min(y.len());
+            y[a..b].iter().sum::<f64>() / (b - a) as f64
+        })
+        .collect()
+}
+
+/// Half-width (samples) of the smoothing behind "peak force": ±0.5 ns at 0.1 ns rows.
+pub const SMOOTH_HALF: usize = 5;
+
+/// Peak force: the largest value of a force history after a ±[`SMOOTH_HALF`]-sample moving
+/// average (the raw samples carry elastic-wave ringing), with its time.
+pub fn peak(t: &[f64], f: &[f64]) -> (f64, f64) {
+    let s = smooth(f, SMOOTH_HALF);
+    s.iter()
+        .zip(t)
+        .fold((f64::NEG_INFINITY, 0.0), |(b, tb), (&v, &tt)| {
+            if v > b {
+                (v, tt)
+            } else {
+                (b, tb)
+            }
+        })
+}
+
+/// v0 ∫ F dt by the trapezoidal rule over history samples (zJ), at every sample.
+pub fn work_of(t: &[f64], f: &[f64], v0: f64) -> Vec<f64> {
+    let mut w = vec![0.0; t.len()];
+    for k in 1..t.len() {
+        w[k] = w[k - 1] + 0.5 * (t[k] - t[k - 1]) * (f[k] + f[k - 1]) * v0;
+    }
+    w
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,8 +114,23 @@ mod tests {
     }
 
     #[test]
-    fn header_matches_row() {
-        let n = HistoryRow::HEADER.split(',').count();
-        assert_eq!(HistoryRow::default().csv().split(',').count(), n);
+    fn work_of_constant_force() {
+        let t = [0.0, 1.0, 2.0];
+        assert_eq!(work_of(&t, &[1.0, 1.0, 1.0], 2.0), vec![0.0, 2.0, 4.0]);
+    }
+
+    #[test]
+    fn peak_smooths_ringing() {
+        let t: Vec<f64> = (0..100).map(|k| k as f64 * 0.1).collect();
+        // A ramp to 99 with a one-sample spike to 150 halfway: the spike is averaged away
+        // (to 64), the ramp's top remains the peak (the mean of its last six samples, 96.5).
+        let mut f: Vec<f64> = (0..100).map(|k| k as f64).collect();
+        f[50] = 150.0;
+        assert_eq!(f.iter().copied().fold(0.0, f64::max), 150.0);
+        let (p, at) = peak(&t, &f);
+        assert!(
+            (p - 96.5).abs() < 1e-12 && (at - 9.9).abs() < 1e-12,
+            "{p} at {at}"
+        );
     }
 }

@@ -9,10 +9,11 @@
 
 use super::rng::{stream, Stream};
 use super::{GenerationStats, Network};
-use crate::scene::Generate;
+use crate::error::{Checker, Result};
 use nalgebra::Vector3;
 use rand::Rng;
 use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
 
 /// Axis index and sign of a direction label such as "+x" or "-y".
 pub fn axis_of(label: &str) -> Option<(usize, f64)> {
@@ -29,6 +30,125 @@ pub fn axis_of(label: &str) -> Option<(usize, f64)> {
         _ => return None,
     };
     Some((k, sign))
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Generate {
+    /// Growth box lower corner (nm).
+    #[serde(default = "d_box_min")]
+    pub box_min: [f64; 3],
+    /// Growth box upper corner (nm).
+    #[serde(default = "d_box_max")]
+    pub box_max: [f64; 3],
+    /// Node spacing Δ along a fibre (nm).
+    #[serde(default = "d_spacing")]
+    pub spacing: f64,
+    /// Waviness γ (standard deviation of the random direction perturbation).
+    #[serde(default = "d_gamma")]
+    pub gamma: f64,
+    /// Reduction b of γ per retry when a new node falls outside the box.
+    #[serde(default = "d_gamma_step")]
+    pub gamma_step: f64,
+    /// Largest number of nodes in one fibre.
+    #[serde(default = "d_n_max")]
+    pub n_max: usize,
+    /// Depth of the band at the start face in which seeds are drawn (nm).
+    #[serde(default = "d_seed_band")]
+    pub seed_band: f64,
+    /// Fibre families: growth direction and number of fibres.
+    #[serde(default = "d_families")]
+    pub families: Vec<Family>,
+    /// Rotate each fibre about the z axis through the box centre by θ ~ U[0, π].
+    #[serde(default = "d_true")]
+    pub rotate: bool,
+    /// Half-width l of the cut [-l,l]² (nm); none keeps the whole box.
+    #[serde(default)]
+    pub cut_half_width: Option<f64>,
+    /// Pieces of fibre with fewer nodes than this after the cut are dropped.
+    #[serde(default = "d_min_fibre_nodes")]
+    pub min_fibre_nodes: usize,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Family {
+    /// Growth direction: "+x", "-x", "+y", "-y", "+z", "-z".
+    pub direction: String,
+    pub count: usize,
+    /// Waviness of this family; defaults to the generator's γ.
+    #[serde(default)]
+    pub gamma: Option<f64>,
+}
+
+impl Generate {
+    /// Range checks of `[network.generate]`.
+    pub fn validate(&self, c: &Checker) -> Result<()> {
+        let g = self;
+        let f = "network.generate";
+        c.finite3(&format!("{f}.box_min"), g.box_min)?;
+        c.finite3(&format!("{f}.box_max"), g.box_max)?;
+        for k in 0..3 {
+            if g.box_max[k] <= g.box_min[k] {
+                return Err(c.fail(
+                    &format!("{f}.box_max"),
+                    format!("{:?}", g.box_max),
+                    "greater than box_min in every component",
+                ));
+            }
+        }
+        c.positive(&format!("{f}.spacing"), g.spacing)?;
+        c.non_negative(&format!("{f}.gamma"), g.gamma)?;
+        c.positive(&format!("{f}.gamma_step"), g.gamma_step)?;
+        // A node at the far face retries with γ ← γ − b until γ reaches 0 (Algorithm 1), up to
+        // γ/b times; with b = 1e-300, γ − b rounds to γ and the generator never ends. Allow at
+        // most 10⁶ retries per node.
+        let gamma_max = g
+            .families
+            .iter()
+            .filter_map(|fam| fam.gamma)
+            .fold(g.gamma, f64::max);
+        if g.gamma_step < gamma_max * 1e-6 {
+            return Err(c.fail(
+                &format!("{f}.gamma_step"),
+                g.gamma_step,
+                &format!(
+                    "at least γ/10⁶ = {:e} (γ = {gamma_max}: at most 10⁶ box retries per node)",
+                    gamma_max * 1e-6
+                ),
+            ));
+        }
+        if g.n_max < 1 {
+            return Err(c.fail(&format!("{f}.n_max"), g.n_max, "at least 1"));
+        }
+        c.positive(&format!("{f}.seed_band"), g.seed_band)?;
+        if g.families.is_empty() {
+            return Err(c.fail(&format!("{f}.families"), "[]", "at least one family"));
+        }
+        for (i, fam) in g.families.iter().enumerate() {
+            if axis_of(&fam.direction).is_none() {
+                return Err(c.fail(
+                    &format!("{f}.families[{i}].direction"),
+                    format!("{:?}", fam.direction),
+                    "one of \"+x\", \"-x\", \"+y\", \"-y\", \"+z\", \"-z\"",
+                ));
+            }
+            if let Some(gm) = fam.gamma {
+                c.non_negative(&format!("{f}.families[{i}].gamma"), gm)?;
+            }
+        }
+        if let Some(l) = g.cut_half_width {
+            c.positive(&format!("{f}.cut_half_width"), l)?;
+        }
+        if g.min_fibre_nodes < 1 {
+            return Err(c.fail(
+                &format!("{f}.min_fibre_nodes"),
+                g.min_fibre_nodes,
+                "at least 1",
+            ));
+        }
+        Ok(())
+    }
 }
 
 fn inside(p: &Vector3<f64>, lo: &[f64; 3], hi: &[f64; 3]) -> bool {
@@ -90,11 +210,47 @@ fn grow_fibre(
 
 /// Runs Algorithm 1 with the rotation and cut of paper §4.1.
 pub fn generate(g: &Generate, seed: u64) -> Network {
-    let mut rng = stream(seed, Stream::Growth);
-    let mut rot_rng = stream(seed, Stream::Rotation);
     let centre = Vector3::from_fn(|k, _| 0.5 * (g.box_min[k] + g.box_max[k]));
+    let (mut grown, retried) = grow_families(g, seed);
+    if g.rotate {
+        rotate_about_z(&mut grown, centre, seed);
+    }
+    let n_grown = grown.len();
+    let (pieces, bounds, kept) = match g.cut_half_width {
+        Some(l) => {
+            let lo = Vector3::new(centre.x - l, centre.y - l, g.box_min[2]);
+            let hi = Vector3::new(centre.x + l, centre.y + l, g.box_max[2]);
+            let (pieces, kept) = cut(&grown, lo, hi, g.min_fibre_nodes);
+            (pieces, [lo, hi], kept)
+        }
+        None => {
+            let pieces: Vec<_> = grown
+                .into_iter()
+                .filter(|f| f.len() >= g.min_fibre_nodes)
+                .collect();
+            let kept = pieces.len();
+            (
+                pieces,
+                [Vector3::from(g.box_min), Vector3::from(g.box_max)],
+                kept,
+            )
+        }
+    };
+    let mut net = Network::from_fibres(pieces, g.spacing, Some(bounds));
+    net.stats = GenerationStats {
+        grown: n_grown,
+        kept,
+        retried_nodes: retried,
+    };
+    net
+}
+
+/// Every family's fibres, grown from seeds in the band at their start face; and the number of
+/// nodes that needed a box retry.
+fn grow_families(g: &Generate, seed: u64) -> (Vec<Vec<Vector3<f64>>>, usize) {
+    let mut rng = stream(seed, Stream::Growth);
     let mut retried = 0usize;
-    let mut grown: Vec<Vec<Vector3<f64>>> = Vec::new();
+    let mut grown = Vec::new();
     for fam in &g.families {
         let (axis, sign) = axis_of(&fam.direction).expect("validated direction");
         let mut d = Vector3::zeros();
@@ -118,82 +274,97 @@ pub fn generate(g: &Generate, seed: u64) -> Network {
             grown.push(grow_fibre(g, s, d, gamma, &mut rng, &mut retried));
         }
     }
-    if g.rotate {
-        for f in grown.iter_mut() {
-            let theta: f64 = rot_rng.gen_range(0.0..std::f64::consts::PI);
-            let (sn, cs) = theta.sin_cos();
-            for p in f.iter_mut() {
-                let x = p.x - centre.x;
-                let y = p.y - centre.y;
-                p.x = centre.x + cs * x - sn * y;
-                p.y = centre.y + sn * x + cs * y;
-            }
-        }
-    }
-    let n_grown = grown.len();
-    let (pieces, bounds, kept) = match g.cut_half_width {
-        Some(l) => {
-            let lo = Vector3::new(centre.x - l, centre.y - l, g.box_min[2]);
-            let hi = Vector3::new(centre.x + l, centre.y + l, g.box_max[2]);
-            let mut pieces = Vec::new();
-            let mut kept = 0usize;
-            for f in &grown {
-                let before = pieces.len();
-                let mut run: Vec<Vector3<f64>> = Vec::new();
-                for p in f {
-                    if (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]) {
-                        run.push(*p);
-                    } else if !run.is_empty() {
-                        pieces.push(std::mem::take(&mut run));
-                    }
-                }
-                if !run.is_empty() {
-                    pieces.push(run);
-                }
-                pieces.retain(|r: &Vec<_>| r.len() >= g.min_fibre_nodes);
-                if pieces.len() > before {
-                    kept += 1;
-                }
-            }
-            (pieces, Some([lo, hi]), kept)
-        }
-        None => {
-            let pieces: Vec<_> = grown
-                .into_iter()
-                .filter(|f| f.len() >= g.min_fibre_nodes)
-                .collect();
-            let kept = pieces.len();
-            let b = [Vector3::from(g.box_min), Vector3::from(g.box_max)];
-            (pieces, Some(b), kept)
-        }
-    };
-    let mut net = Network::from_fibres(pieces, g.spacing, bounds);
-    net.stats = GenerationStats {
-        grown: n_grown,
-        kept,
-        retried_nodes: retried,
-    };
-    net
+    (grown, retried)
 }
 
-/// Straight fibres between end points, nodes `spacing` apart starting `shift` from `start`.
-pub fn straight(st: &crate::scene::Straight) -> Network {
-    let fibres = st
-        .fibres
+/// Rotates each fibre about the z axis through `centre` by θ ~ U[0, π).
+fn rotate_about_z(fibres: &mut [Vec<Vector3<f64>>], centre: Vector3<f64>, seed: u64) {
+    let mut rng = stream(seed, Stream::Rotation);
+    for f in fibres.iter_mut() {
+        let theta: f64 = rng.gen_range(0.0..std::f64::consts::PI);
+        let (sn, cs) = theta.sin_cos();
+        for p in f.iter_mut() {
+            let x = p.x - centre.x;
+            let y = p.y - centre.y;
+            p.x = centre.x + cs * x - sn * y;
+            p.y = centre.y + sn * x + cs * y;
+        }
+    }
+}
+
+/// Cuts fibres to the box [lo, hi]: every contiguous run inside becomes its own fibre, runs of
+/// fewer than `min_nodes` are dropped. Returns the pieces and how many fibres kept one.
+fn cut(
+    fibres: &[Vec<Vector3<f64>>],
+    lo: Vector3<f64>,
+    hi: Vector3<f64>,
+    min_nodes: usize,
+) -> (Vec<Vec<Vector3<f64>>>, usize) {
+    let mut pieces = Vec::new();
+    let mut kept = 0usize;
+    for f in fibres {
+        let before = pieces.len();
+        let mut run: Vec<Vector3<f64>> = Vec::new();
+        for p in f {
+            if (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]) {
+                run.push(*p);
+            } else if !run.is_empty() {
+                pieces.push(std::mem::take(&mut run));
+            }
+        }
+        if !run.is_empty() {
+            pieces.push(run);
+        }
+        pieces.retain(|r: &Vec<_>| r.len() >= min_nodes);
+        if pieces.len() > before {
+            kept += 1;
+        }
+    }
+    (pieces, kept)
+}
+
+fn d_box_min() -> [f64; 3] {
+    [-300.0, -300.0, -2.5]
+}
+fn d_box_max() -> [f64; 3] {
+    [300.0, 300.0, 2.5]
+}
+fn d_spacing() -> f64 {
+    1.0
+}
+fn d_gamma() -> f64 {
+    0.15
+}
+fn d_gamma_step() -> f64 {
+    0.01
+}
+fn d_n_max() -> usize {
+    2000
+}
+fn d_seed_band() -> f64 {
+    1.0
+}
+fn d_families() -> Vec<Family> {
+    ["+x", "+y", "-x", "-y"]
         .iter()
-        .map(|f| {
-            let a = Vector3::from(f.start);
-            let b = Vector3::from(f.end);
-            let len = (b - a).norm();
-            let e = (b - a) / len;
-            let shift = f.shift.rem_euclid(st.spacing);
-            let n = ((len - shift) / st.spacing + 1e-9).floor() as usize + 1;
-            (0..n)
-                .map(|k| a + e * (shift + k as f64 * st.spacing))
-                .collect()
+        .map(|d| Family {
+            direction: d.to_string(),
+            count: 25,
+            gamma: None,
         })
-        .collect();
-    Network::from_fibres(fibres, st.spacing, None)
+        .collect()
+}
+fn d_true() -> bool {
+    true
+}
+fn d_min_fibre_nodes() -> usize {
+    2
+}
+
+impl Default for Generate {
+    fn default() -> Self {
+        toml::from_str("").expect("defaults deserialize")
+    }
 }
 
 #[cfg(test)]
@@ -250,20 +421,5 @@ mod tests {
         for p in &cut.x0 {
             assert!(p.x.abs() <= 30.0 && p.y.abs() <= 30.0);
         }
-    }
-
-    #[test]
-    fn straight_fibre_with_shift() {
-        let st = crate::scene::Straight {
-            spacing: 1.0,
-            fibres: vec![crate::scene::StraightFibre {
-                start: [0.0, 0.0, 0.0],
-                end: [10.0, 0.0, 0.0],
-                shift: 0.5,
-            }],
-        };
-        let net = straight(&st);
-        assert_eq!(net.nodes(), 10);
-        assert!((net.x0[0].x - 0.5).abs() < 1e-15 && (net.x0[9].x - 9.5).abs() < 1e-15);
     }
 }

@@ -1,10 +1,15 @@
-//! The fibre network: nodes in order along each fibre, how it is generated (Algorithm 1),
-//! read, where fibres cross, and which node pairs are bonded.
+//! The fibre network: nodes in order along each fibre, where it comes from (Algorithm 1,
+//! straight fibres, a node table, a LAMMPS data file: [`source`]), where fibres cross, and
+//! which node pairs are bonded ([`topology`]).
 
 pub mod crossovers;
 pub mod generate;
 pub mod geometry;
+pub mod lammps_data;
 pub mod rng;
+pub mod source;
+pub mod straight;
+pub mod table;
 pub mod topology;
 
 use nalgebra::Vector3;

@@ -1,10 +1,25 @@
 //! Scene files: the serde schema, loading with clear errors, range validation and the
-//! built-in scenes.
+//! built-in scenes. Each section's type lives with its owner (network, material, effects,
+//! loading); the names are re-exported here so that a scene reads as one schema.
 
 mod schema;
 mod validate;
 pub(crate) use validate::check_horizon;
 
+pub use crate::effects::bending::Bending;
+pub use crate::effects::bonds::BondsSection;
+pub use crate::effects::breakage::Breakage;
+pub use crate::effects::contact::Contact;
+pub use crate::effects::crosslinks::{Crosslinks, DrawPer, NegativeDraw};
+pub use crate::effects::vdw::{BondedPairs, VdwSection};
+pub use crate::effects::Sections as Effects;
+pub use crate::loading::{GripConstraint, InitialVelocity, LoadMode, Loading};
+pub use crate::material::{Influence, Material, Micromodulus};
+pub use crate::network::generate::{Family, Generate};
+pub use crate::network::lammps_data::LammpsData;
+pub use crate::network::source::NetworkSource;
+pub use crate::network::straight::{Straight, StraightFibre};
+pub use crate::network::table::Table;
 pub use schema::*;
 
 use crate::error::{Error, Result};

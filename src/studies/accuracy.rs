@@ -144,9 +144,10 @@ fn measure(text: &str, net: Network) -> Result<(usize, u64, f64, f64, f64)> {
     let ls = LoadedScene::from_str(text, Path::new("<accuracy scene>"))?;
     let started = Instant::now();
     let model = Model::from_network(&ls, net)?;
-    let steps = model.derived.steps;
+    let step = crate::integrate::stable::choose(&ls, &model)?;
+    let steps = step.steps;
     let nodes = model.net.nodes();
-    let mut sim = Simulation::new(model);
+    let mut sim = Simulation::new(model, step);
     let mut peak = f64::NEG_INFINITY;
     while sim.state.step < steps {
         sim.step().map_err(|e| {

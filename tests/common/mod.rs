@@ -154,18 +154,53 @@ pub fn column(header: &[String], name: &str) -> usize {
         .unwrap_or_else(|| panic!("history has no column {name}: {header:?}"))
 }
 
-/// Total energy kinetic + elastic + vdW + released of a sampled row (zJ).
+/// Total energy kinetic + every effect's energy + released of a sampled row (zJ).
 pub fn total_energy(r: &perinet::measure::HistoryRow) -> f64 {
-    r.kinetic_zJ + r.elastic_zJ + r.vdw_zJ + r.released_zJ
+    r.kinetic_zJ + r.energies_zJ.iter().sum::<f64>() + r.released_zJ
 }
 
-/// Energy of the model at positions x: bonds (elastic and contact) plus vdW, with the current
-/// neighbour list and break state (nothing is updated).
+/// Energy of the model at positions x: every effect's, with the current neighbour list and
+/// break state (nothing is updated).
 pub fn potential_energy(m: &Model, x: &[Vector3<f64>]) -> f64 {
-    m.bonds.as_ref().map_or(0.0, |b| b.energy(x))
-        + m.vdw
-            .as_ref()
-            .map_or(0.0, |v| v.energy(x, m.bonds.as_ref()))
+    m.energies(x).iter().sum()
+}
+
+/// Energy of the effect whose history column is `column` (e.g. `elastic_zJ`) at x.
+pub fn effect_energy(m: &Model, column: &str, x: &[Vector3<f64>]) -> f64 {
+    let k = m
+        .effects
+        .iter()
+        .position(|e| e.energy_column() == column)
+        .unwrap_or_else(|| panic!("the model has no effect with energy {column}"));
+    m.energies(x)[k]
+}
+
+/// A scene's simulation at its reference state with the scene's time step.
+pub fn simulation(text: &str) -> perinet::integrate::Simulation {
+    perinet::integrate::Simulation::from_scene(&scene(text))
+        .unwrap_or_else(|e| panic!("simulation setup failed: {e}"))
+}
+
+/// A model's simulation with the time step its scene would choose.
+pub fn simulate(ls: &LoadedScene, m: Model) -> perinet::integrate::Simulation {
+    let step =
+        perinet::integrate::stable::choose(ls, &m).unwrap_or_else(|e| panic!("time step: {e}"));
+    perinet::integrate::Simulation::new(m, step)
+}
+
+/// The value of counter `name` (e.g. `vdw_pairs`) in a sampled row of `sim`.
+pub fn counter(
+    sim: &perinet::integrate::Simulation,
+    row: &perinet::measure::HistoryRow,
+    name: &str,
+) -> u64 {
+    let cols = sim.columns();
+    let k = cols
+        .counters
+        .iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no counter {name}: {:?}", cols.counters));
+    row.counters[k]
 }
 
 /// Debian's Python with VTK 9, as tests/vtk_readback.rs uses it.

@@ -1,13 +1,89 @@
-//! Grips and the initial velocity profile (paper §4.2). Nodes within `grip_width` of a loaded
-//! face move with prescribed velocity ±v0 normal to that face (and, with `clamped`, with their
-//! initial tangential velocity too). Prescribed components get zero inverse mass in the
-//! integrator, so they keep their velocity exactly. The initial velocity rises linearly from
-//! −v0 at the inner edge of one grip to +v0 at the inner edge of the other, matching the grips
-//! so that no shock starts at their edges.
+//! Loading (`[loading]`, paper §4.2): the boundary conditions, not forces. Nodes within
+//! `grip_width` of a loaded face move with prescribed velocity ±v0 normal to that face (and,
+//! with `clamped`, with their initial tangential velocity too). Prescribed components get zero
+//! inverse mass in the integrator, so they keep their velocity exactly. The initial velocity
+//! rises linearly from −v0 at the inner edge of one grip to +v0 at the inner edge of the
+//! other, matching the grips so that no shock starts at their edges.
 
+use crate::error::{Checker, Result};
 use crate::network::Network;
-use crate::scene::{GripConstraint, InitialVelocity, LoadMode, Loading};
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoadMode {
+    /// Grips at all four side faces.
+    Biaxial,
+    /// Grips at the faces normal to x only.
+    Uniaxial,
+    /// No grips.
+    None,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GripConstraint {
+    /// Only the velocity component normal to the gripped face is prescribed.
+    Normal,
+    /// All three components are prescribed (tangential ones as the initial profile).
+    Clamped,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialVelocity {
+    /// Linear from −v0 at one grip to +v0 at the other, in each loaded direction.
+    Linear,
+    /// At rest (grips still move).
+    Zero,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Loading {
+    #[serde(default = "d_load_mode")]
+    pub mode: LoadMode,
+    /// Nodes within this distance (nm) of a loaded face belong to its grip.
+    #[serde(default = "d_grip_width")]
+    pub grip_width: f64,
+    /// Grip speed v0 (nm/ns) of each face.
+    #[serde(default = "d_one")]
+    pub velocity: f64,
+    #[serde(default = "d_initial_velocity")]
+    pub initial_velocity: InitialVelocity,
+    #[serde(default = "d_grip_constraint")]
+    pub constraint: GripConstraint,
+}
+
+fn d_load_mode() -> LoadMode {
+    LoadMode::None
+}
+fn d_grip_width() -> f64 {
+    30.0
+}
+fn d_one() -> f64 {
+    1.0
+}
+fn d_initial_velocity() -> InitialVelocity {
+    InitialVelocity::Linear
+}
+fn d_grip_constraint() -> GripConstraint {
+    GripConstraint::Normal
+}
+
+impl Default for Loading {
+    fn default() -> Self {
+        toml::from_str("").expect("defaults deserialize")
+    }
+}
+
+impl Loading {
+    pub fn validate(&self, c: &Checker) -> Result<()> {
+        c.positive("loading.grip_width", self.grip_width)?;
+        c.non_negative("loading.velocity", self.velocity)
+    }
+}
 
 pub struct Grips {
     /// Gripped nodes and, per node, which components are prescribed (1) or free (0).
@@ -28,6 +104,7 @@ pub struct LoadSetup {
     pub free: Vec<Vector3<f64>>,
 }
 
+/// The grips, initial velocities and free mask of `net` under `load`.
 pub fn setup(net: &Network, load: &Loading) -> LoadSetup {
     let n = net.nodes();
     let loaded = match load.mode {

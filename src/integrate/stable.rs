@@ -1,0 +1,134 @@
+//! The stable time step: Silling & Askari (2005) for this discrete system,
+//! `Δt ≤ min_p sqrt(2 m_p / Σ_q k_pq)`, with each node's stiffness summed over every effect's
+//! terms (their largest tangent stiffness), and the policy that turns it into the step of a
+//! run (a fraction of the bound, or the scene's `dt`, refused above the bound).
+
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::scene::LoadedScene;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+/// Most steps a run may take: 2^53, beyond which a step count is not exact in f64.
+pub const MAX_STEPS: f64 = 9_007_199_254_740_992.0;
+
+/// The step of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeStep {
+    /// The bound at the reference state (ns); None when nothing is stiff.
+    pub bound: Option<f64>,
+    pub dt: f64,
+    pub steps: u64,
+}
+
+/// Per-node stiffness (pN/nm) of every effect at positions `x`.
+pub fn node_stiffness(model: &Model, x: &[Vector3<f64>]) -> Vec<f64> {
+    let ctx = model.ctx();
+    let mut k = vec![0.0; x.len()];
+    for e in &model.effects {
+        e.add_stiffness(x, &ctx, &mut k);
+    }
+    k
+}
+
+/// The bound at positions `x` (ns) and the node that sets it; None when nothing is stiff.
+pub fn bound_at(model: &Model, x: &[Vector3<f64>]) -> Option<(f64, usize)> {
+    let k = node_stiffness(model, x);
+    let (b, p) = k
+        .par_iter()
+        .zip(model.mass.par_iter())
+        .enumerate()
+        .map(|(p, (&k, &m))| {
+            let b = if k > 0.0 {
+                (2.0 * m / k).sqrt()
+            } else {
+                f64::INFINITY
+            };
+            (b, p)
+        })
+        .reduce(
+            || (f64::INFINITY, usize::MAX),
+            |a, b| {
+                if b.0 < a.0 || (b.0 == a.0 && b.1 < a.1) {
+                    b
+                } else {
+                    a
+                }
+            },
+        );
+    b.is_finite().then_some((b, p))
+}
+
+/// The effect contributing most stiffness at node p (for messages).
+fn stiffest_effect(model: &Model, x: &[Vector3<f64>], p: usize) -> Option<usize> {
+    let ctx = model.ctx();
+    let mut best = None;
+    let mut top = 0.0;
+    for (i, e) in model.effects.iter().enumerate() {
+        let mut k = vec![0.0; x.len()];
+        e.add_stiffness(x, &ctx, &mut k);
+        if k[p] > top {
+            top = k[p];
+            best = Some(i);
+        }
+    }
+    best
+}
+
+/// The time step of a scene's run: `run.dt` (refused above the bound unless
+/// `allow_unstable_dt`), else `run.dt_fraction` of the bound at the reference state.
+pub fn choose(ls: &LoadedScene, model: &Model) -> Result<TimeStep> {
+    let r = &ls.scene.run;
+    let found = bound_at(model, &model.net.x0);
+    let bound = found.map(|f| f.0);
+    let dt = match (r.dt, bound) {
+        (Some(dt), Some(b)) if dt > b && !r.allow_unstable_dt => {
+            return Err(Error::UnstableStep {
+                path: ls.path.clone(),
+                dt,
+                bound: b,
+            });
+        }
+        (Some(dt), _) => dt,
+        (None, Some(b)) => r.dt_fraction * b,
+        (None, None) => {
+            return Err(Error::Invalid {
+                path: ls.path.clone(),
+                field: "run.dt".into(),
+                value: "absent".into(),
+                allowed: "given: this scene has nothing stiff to bound the step".into(),
+            })
+        }
+    };
+    let steps = (r.duration / dt - 1e-9).ceil().max(1.0);
+    // A zero bound (a node of another fibre exactly on a node under raw LJ, or a zero-length
+    // bond with no length floor, is infinitely stiff) gives dt = 0 and a run that never ends;
+    // a bound of 1e-40 ns one that cannot. Past 2^53 steps the step count is not even exact in
+    // f64. Refuse, and say which node is to blame.
+    if steps.is_nan() || steps >= MAX_STEPS {
+        let why = match (r.dt, found) {
+            (None, Some((b, p))) => {
+                let hint = stiffest_effect(model, &model.net.x0, p)
+                    .map_or("", |e| model.effects[e].stiffness_hint());
+                format!(
+                    "; the stable bound is {b:e} ns because node {p} (fibre {}) is {hint}",
+                    model.net.fibre[p]
+                )
+            }
+            _ => String::new(),
+        };
+        return Err(Error::Invalid {
+            path: ls.path.clone(),
+            field: "run.dt".into(),
+            value: format!("{dt:e} ns"),
+            allowed: format!(
+                "large enough that `run.duration` takes fewer than 2^53 steps (it takes {steps:e}){why}"
+            ),
+        });
+    }
+    Ok(TimeStep {
+        bound,
+        dt,
+        steps: steps as u64,
+    })
+}
