@@ -179,32 +179,15 @@ pub fn run(cli: Cli) -> Result<()> {
             threads,
             quiet,
             resume,
-        } => {
-            let ls = load(scene.as_deref())?;
-            let s = driver::run(
-                &ls,
-                &RunOptions {
-                    out: out.clone(),
-                    threads,
-                    quiet,
-                    resume,
-                },
-            )?;
-            println!(
-                "{} steps of {:.4e} ns in {:.2} s ({:.0} steps/s, {:.1} ns per node-step, {} threads)",
-                s.steps, s.dt_ns, s.wall_s, s.steps_per_s, s.ns_per_node_step, s.threads
-            );
-            println!(
-                "peak F_x {:.2} pN at {:.2} ns, peak F_y {:.2} pN at {:.2} ns, work {:.4e} zJ, broken bonds {}",
-                s.peak_force_x_pN, s.peak_force_x_time_ns, s.peak_force_y_pN, s.peak_force_y_time_ns, s.work_end_zJ, s.broken_bonds
-            );
-            println!(
-                "wrote {}/history.csv, summary.json, run.pvd ({} VTK frames)",
-                out.display(),
-                s.vtk_frames
-            );
-            Ok(())
-        }
+        } => run_scene(
+            scene.as_deref(),
+            RunOptions {
+                out,
+                threads,
+                quiet,
+                resume,
+            },
+        ),
         Command::Generate { scene, out } => generate(&scene, &out),
         Command::Forces { scene, out, strain } => forces(&scene, &out, strain),
         Command::Check { scene } => check(&scene),
@@ -219,35 +202,17 @@ pub fn run(cli: Cli) -> Result<()> {
             sizes,
         } => {
             let out = out.unwrap_or_else(|| PathBuf::from(format!("out/study-{}", name.as_str())));
-            let outcomes = crate::studies::run_study(
-                name,
-                &crate::studies::StudyOptions {
-                    out: out.clone(),
-                    quick,
-                    threads,
-                    index,
-                    collect,
-                    seeds,
-                    sizes,
-                    verbose: true,
-                },
-            )?;
-            for o in outcomes {
-                println!(
-                    "{}: {} runs ({} reused), run time {}, wrote {}/{}/README.md",
-                    o.study,
-                    o.runs,
-                    o.reused_runs,
-                    crate::studies::human_time(o.run_wall_s),
-                    out.display(),
-                    if name == crate::studies::StudyName::All {
-                        o.study.as_str()
-                    } else {
-                        "."
-                    }
-                );
-            }
-            Ok(())
+            let opts = crate::studies::StudyOptions {
+                out,
+                quick,
+                threads,
+                index,
+                collect,
+                seeds,
+                sizes,
+                verbose: true,
+            };
+            study(name, &opts)
         }
         Command::Bench {
             scene,
@@ -255,8 +220,8 @@ pub fn run(cli: Cli) -> Result<()> {
             repeat,
             threads,
         } => {
-            let ls = load(scene.as_deref())?;
-            with_threads(threads, || bench(&ls, steps, repeat))?
+            let loaded = load(scene.as_deref())?;
+            with_threads(threads, || bench(&loaded, steps, repeat))?
         }
         Command::ExportLammps {
             scene,
@@ -287,6 +252,45 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
+fn run_scene(scene: Option<&Path>, opts: RunOptions) -> Result<()> {
+    let loaded = load(scene)?;
+    let s = driver::run(&loaded, &opts)?;
+    println!(
+        "{} steps of {:.4e} ns in {:.2} s ({:.0} steps/s, {:.1} ns per node-step, {} threads)",
+        s.steps, s.dt_ns, s.wall_s, s.steps_per_s, s.ns_per_node_step, s.threads
+    );
+    println!(
+        "peak F_x {:.2} pN at {:.2} ns, peak F_y {:.2} pN at {:.2} ns, work {:.4e} zJ, broken bonds {}",
+        s.peak_force_x_pN, s.peak_force_x_time_ns, s.peak_force_y_pN, s.peak_force_y_time_ns, s.work_end_zJ, s.broken_bonds
+    );
+    println!(
+        "wrote {}/history.csv, summary.json, run.pvd ({} VTK frames)",
+        opts.out.display(),
+        s.vtk_frames
+    );
+    Ok(())
+}
+
+fn study(name: crate::studies::StudyName, opts: &crate::studies::StudyOptions) -> Result<()> {
+    let outcomes = crate::studies::run_study(name, opts)?;
+    for o in outcomes {
+        println!(
+            "{}: {} runs ({} reused), run time {}, wrote {}/{}/README.md",
+            o.study,
+            o.runs,
+            o.reused_runs,
+            crate::studies::human_time(o.run_wall_s),
+            opts.out.display(),
+            if name == crate::studies::StudyName::All {
+                o.study.as_str()
+            } else {
+                "."
+            }
+        );
+    }
+    Ok(())
+}
+
 fn export_lammps(
     scene: &Path,
     out: &Path,
@@ -294,16 +298,16 @@ fn export_lammps(
     drop: &[String],
     mut opts: ExportOptions,
 ) -> Result<()> {
-    let mut ls = LoadedScene::from_file(scene)?;
+    let mut loaded = LoadedScene::from_file(scene)?;
     for d in drop {
-        ls.scene.effects.drop_section(d);
+        loaded.scene.effects.drop_section(d);
     }
-    let (ls, warnings) = lammps::compatible_scene(&ls);
-    let model = Model::build(&ls)?;
+    let (loaded, warnings) = lammps::compatible_scene(&loaded);
+    let model = Model::build(&loaded)?;
     if let Some(strain) = strain {
         opts.positions = Some(report::strained(&model.net.x0, strain));
     }
-    let mut e = lammps::export(&ls, &model, &opts)?;
+    let mut e = lammps::export(&loaded, &model, &opts)?;
     e.warnings.splice(0..0, warnings);
     e.write(out)?;
     for w in &e.warnings {
@@ -328,7 +332,7 @@ fn export_lammps(
 }
 
 fn generate(scene: &Path, out: &Path) -> Result<()> {
-    let ls = LoadedScene::from_file(scene)?;
+    let loaded = LoadedScene::from_file(scene)?;
     let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("");
     if !matches!(ext, "csv" | "vtp") {
         return Err(Error::Invalid {
@@ -338,12 +342,12 @@ fn generate(scene: &Path, out: &Path) -> Result<()> {
             allowed: "a file ending in .vtp or .csv".into(),
         });
     }
-    let r = report::generate(&ls)?;
+    let r = report::generate(&loaded)?;
     let net = &r.network;
     if ext == "csv" {
         atomic::write(out, table::to_csv(net).as_bytes())?;
     } else {
-        report::write_network_vtp(&ls, net.clone(), out)?;
+        report::write_network_vtp(&loaded, net.clone(), out)?;
     }
     println!(
         "fibres: {} (grown {}, kept after the cut {})",
@@ -365,26 +369,26 @@ fn generate(scene: &Path, out: &Path) -> Result<()> {
 }
 
 fn forces(scene: &Path, out: &Path, strain: Option<(f64, f64)>) -> Result<()> {
-    let ls = LoadedScene::from_file(scene)?;
-    let r = report::forces(&ls, strain)?;
+    let loaded = LoadedScene::from_file(scene)?;
+    let r = report::forces(&loaded, strain)?;
     atomic::write(out, r.csv().as_bytes())?;
     println!("{}", serde_json::to_string_pretty(&r.json()).expect("json"));
     Ok(())
 }
 
 fn check(scene: &Path) -> Result<()> {
-    let ls = LoadedScene::from_file(scene)?;
-    let d = report::check(&ls)?;
+    let loaded = LoadedScene::from_file(scene)?;
+    let d = report::check(&loaded)?;
     println!("scene {} is valid", scene.display());
     println!("{}", serde_json::to_string_pretty(&d).expect("json"));
     Ok(())
 }
 
-fn bench(ls: &LoadedScene, steps: u64, repeat: usize) -> Result<()> {
-    let r = report::bench(ls, steps, repeat)?;
+fn bench(loaded: &LoadedScene, steps: u64, repeat: usize) -> Result<()> {
+    let r = report::bench(loaded, steps, repeat)?;
     println!(
         "scene {}: {} nodes, {} bonds, effects {}, {} threads, {} steps x {} repetitions",
-        ls.path.display(),
+        loaded.path.display(),
         r.nodes,
         r.bonds,
         r.effects.join(", "),

@@ -75,18 +75,18 @@ pub struct Model {
 }
 
 /// The network a scene describes, checked against the horizon.
-pub fn build_network(ls: &LoadedScene) -> Result<Network> {
-    let s = &ls.scene;
+pub fn build_network(scene: &LoadedScene) -> Result<Network> {
+    let s = &scene.scene;
     let net = s
         .network
-        .build(s.seed, &ls.path, &|rel: &str| ls.resolve(rel))?;
-    check_horizon(&ls.path, s.material.horizon, net.spacing)?;
+        .build(s.seed, &scene.path, &|rel: &str| scene.resolve(rel))?;
+    check_horizon(&scene.path, s.material.horizon, net.spacing)?;
     Ok(net)
 }
 
 /// Crossovers of a network with the scene's contact distance (or the default).
-pub fn find_crossovers(ls: &LoadedScene, net: &Network) -> Vec<Crossover> {
-    let s = &ls.scene;
+pub fn find_crossovers(scene: &LoadedScene, net: &Network) -> Vec<Crossover> {
+    let s = &scene.scene;
     let d = s
         .effects
         .crosslinks
@@ -98,20 +98,20 @@ pub fn find_crossovers(ls: &LoadedScene, net: &Network) -> Vec<Crossover> {
 
 /// Bond table of a network under the scene: fibre bonds with `[effects.bonds]`, and the
 /// crosslink bonds of the bonded crossovers with `[effects.crosslinks]`.
-pub fn build_topology(ls: &LoadedScene, net: &Network) -> Topology {
-    let s = &ls.scene;
+pub fn build_topology(scene: &LoadedScene, net: &Network) -> Topology {
+    let s = &scene.scene;
     let h = s.material.horizon;
     let found = s
         .effects
         .crosslinks
         .as_ref()
-        .map(|_| find_crossovers(ls, net))
+        .map(|_| find_crossovers(scene, net))
         .unwrap_or_default();
-    let (Some(_), xl) = (&s.effects.bonds, &s.effects.crosslinks) else {
+    let (Some(_), crosslinks) = (&s.effects.bonds, &s.effects.crosslinks) else {
         return Topology::empty(net.nodes(), found);
     };
     let fibre = topology::fibre_bonds(net, h);
-    let Some(x) = xl else {
+    let Some(x) = crosslinks else {
         return Topology::assemble(net, fibre, vec![], found, vec![]);
     };
     let bonded = crosslinks::select_bonded(found.len(), x.fraction, s.seed);
@@ -127,19 +127,19 @@ pub fn build_topology(ls: &LoadedScene, net: &Network) -> Topology {
 }
 
 impl Model {
-    pub fn build(ls: &LoadedScene) -> Result<Self> {
-        let net = build_network(ls)?;
-        Self::from_network(ls, net)
+    pub fn build(scene: &LoadedScene) -> Result<Self> {
+        let net = build_network(scene)?;
+        Self::from_network(scene, net)
     }
 
-    pub fn from_network(ls: &LoadedScene, net: Network) -> Result<Self> {
-        let s = &ls.scene;
+    pub fn from_network(scene: &LoadedScene, net: Network) -> Result<Self> {
+        let s = &scene.scene;
         let area = s.material.area();
         let v = area * net.spacing;
         let n = net.nodes();
         let volume = vec![v; n];
         let mass = vec![s.material.density * v; n];
-        let topo = build_topology(ls, &net);
+        let topo = build_topology(scene, &net);
         let breaks = s
             .effects
             .breakage
@@ -159,7 +159,7 @@ impl Model {
             crosslinks: s.effects.crosslinks.is_some(),
         };
         let setup = Setup {
-            path: &ls.path,
+            path: &scene.path,
             material: &s.material,
             sections: &s.effects,
             seed: s.seed,
@@ -229,8 +229,8 @@ impl Model {
     pub fn forces(&mut self, x: &[Vector3<f64>], forces: &mut [Vector3<f64>]) -> bool {
         forces.iter_mut().for_each(|f| *f = Vector3::zeros());
         let (ctx, effects) = self.parts();
-        if let Some(br) = ctx.breaks {
-            br.begin_evaluation();
+        if let Some(state) = ctx.breaks {
+            state.begin_evaluation();
         }
         let mut changed = false;
         for e in effects.iter_mut() {
@@ -268,13 +268,15 @@ impl Model {
 
     /// (broken bonds, broken crosslink bonds), when breakage is on.
     pub fn broken_counts(&self) -> Option<(usize, usize)> {
-        self.breaks.as_ref().map(|br| br.broken_counts(&self.topo))
+        self.breaks
+            .as_ref()
+            .map(|state| state.broken_counts(&self.topo))
     }
 
     /// Fraction of each node's bonds that are broken (zero without breakage).
     pub fn damage(&self) -> Vec<f64> {
         match &self.breaks {
-            Some(br) => br.damage(&self.topo),
+            Some(state) => state.damage(&self.topo),
             None => vec![0.0; self.net.nodes()],
         }
     }

@@ -9,6 +9,7 @@
 //! `scripts/test.sh` and CI install them.
 
 use nalgebra::Vector3;
+use perinet::effects::bending::Angles;
 use perinet::effects::vdw::Vdw;
 use perinet::integrate::Simulation;
 use perinet::io::lammps::{self, DeckKind, ExportOptions};
@@ -363,6 +364,44 @@ fn min_lj_distance(model: &Model, x: &[Vector3<f64>]) -> f64 {
     best
 }
 
+/// Smallest sin θ over the intact angle terms at `x` (∞ without bending): LAMMPS's
+/// `angle_style harmonic` clamps sin θ at 0.001, perinet does not.
+fn min_angle_sine(model: &Model, x: &[Vector3<f64>]) -> f64 {
+    if model.get::<Angles>().is_none() {
+        return f64::INFINITY;
+    }
+    let t = &model.topo;
+    let broken = |k: usize| model.breaks.as_ref().is_some_and(|b| b.is_broken(k));
+    let mut best = f64::INFINITY;
+    for f in 0..model.net.fibres() {
+        let r = model.net.fibre_range(f);
+        for m in r.start + 1..r.end.saturating_sub(1) {
+            let (Some(bp), Some(bn)) = (t.between(m - 1, m), t.between(m, m + 1)) else {
+                continue;
+            };
+            if broken(bp) || broken(bn) {
+                continue;
+            }
+            let (a, b) = (x[m - 1] - x[m], x[m + 1] - x[m]);
+            best = best.min(a.cross(&b).norm() / (a.norm() * b.norm()));
+        }
+    }
+    best
+}
+
+/// The angle-style clamp must stay inactive for the two codes to be comparable.
+fn angle_row(report: &mut Report, case: &str, sine: f64) {
+    if sine.is_finite() {
+        report.row(
+            case,
+            "angle clamp inactive: 0.001 / smallest sin θ",
+            0.001 / sine,
+            1.0,
+            "",
+        );
+    }
+}
+
 /// LJ pairs must stay above perinet's capped core for the two codes to be comparable.
 fn core_row(report: &mut Report, case: &str, model: &Model, x: &[Vector3<f64>]) {
     if let Some(vd) = model.get::<Vdw>() {
@@ -394,6 +433,7 @@ fn forces_case(report: &mut Report, work: &Path, case: &str, label: &str) {
         let mut f = vec![Vector3::zeros(); n];
         model.forces(&x, &mut f);
         core_row(report, &name, &model, &x);
+        angle_row(report, &name, min_angle_sine(&model, &x));
         let opts = ExportOptions {
             deck: DeckKind::Forces,
             positions: Some(x.clone()),
@@ -415,12 +455,21 @@ fn forces_case(report: &mut Report, work: &Path, case: &str, label: &str) {
             "",
         );
         let e = read_energies(&dir.join(lammps::ENERGIES_FILE));
-        for (effect, energy) in model.effects.iter().zip(model.energies(&x)) {
+        // Relative to the largest energy of the state: an energy that is exactly zero in
+        // perinet (angles at their reference) is rounding noise in LAMMPS (θ0 goes through
+        // degrees), and a relative error of that noise would measure nothing.
+        let energies = model.energies(&x);
+        let scale = energies.iter().fold(0.0f64, |a, e| a.max(e.abs()));
+        for (effect, energy) in model.effects.iter().zip(energies) {
             let column = effect.energy_column();
+            let other = e[column][0];
             report.row(
                 &name,
-                &format!("{column}: relative"),
-                rel(energy, e[column][0]),
+                &format!("{column}: |ΔE| / max(|E|, largest energy of the state)"),
+                ratio(
+                    (energy - other).abs(),
+                    energy.abs().max(other.abs()).max(scale),
+                ),
                 ENERGY_TOL,
                 "",
             );
@@ -457,6 +506,7 @@ struct PerinetRun {
     broken: Vec<(u64, BTreeSet<(u64, u64)>)>,
     model_bonds: Vec<(u64, u64)>,
     min_lj: f64,
+    min_sine: f64,
 }
 
 fn perinet_run(
@@ -480,6 +530,7 @@ fn perinet_run(
             .map(|&(i, j)| (i as u64 + 1, j as u64 + 1))
             .collect(),
         min_lj: f64::INFINITY,
+        min_sine: f64::INFINITY,
     };
     loop {
         let s = sim.state.step;
@@ -507,6 +558,7 @@ fn perinet_run(
                 run.broken.push((s, set));
             }
         }
+        run.min_sine = run.min_sine.min(min_angle_sine(&sim.model, &sim.state.x));
         if sim.model.get::<Vdw>().is_some() {
             run.min_lj = run.min_lj.min(min_lj_distance(&sim.model, &sim.state.x));
         }
@@ -615,6 +667,11 @@ fn compare_runs(
         .iter()
         .map(|h| h.1[0].abs().max(h.1[1].abs()))
         .fold(f64::MIN_POSITIVE, f64::max);
+    let emax = p
+        .history
+        .iter()
+        .map(|h| h.1[2].abs())
+        .fold(f64::MIN_POSITIVE, f64::max);
     let (mut df, mut de, mut dk, mut db) = (0.0f64, 0.0f64, 0.0f64, 0usize);
     let nbonds = p.model_bonds.len();
     for row in &l.history {
@@ -622,7 +679,7 @@ fn compare_runs(
             continue;
         };
         df = df.max((h.1[0] - row[1]).abs().max((h.1[1] - row[2]).abs()) / fmax);
-        de = de.max(rel(h.1[2], row[3]));
+        de = de.max((h.1[2] - row[3]).abs() / emax);
         dk = dk.max(rel(h.1[3], row[4]));
         let broken_l = nbonds - row[5] as usize;
         db = db.max(h.2.abs_diff(broken_l));
@@ -636,7 +693,7 @@ fn compare_runs(
     );
     report.row(
         name,
-        "potential energy history (all effects): relative",
+        "potential energy history (all effects): max |ΔE| / max |E|",
         de,
         history_tol,
         "",
@@ -736,6 +793,7 @@ fn trajectory_case(
             );
         }
     }
+    angle_row(report, &format!("{name}, every step"), p.min_sine);
     compare_runs(report, &name, &p, &l, history_tol, breakage);
 }
 
@@ -756,6 +814,12 @@ fn perinet_matches_lammps() {
     for (case, label) in cases {
         forces_case(&mut report, &work, case, label);
     }
+    forces_case(
+        &mut report,
+        &work,
+        "f_bending",
+        "(f) bonds + crosslinks + vdW + bending",
+    );
     for (case, label) in cases {
         trajectory_case(
             &mut report,
@@ -773,6 +837,15 @@ fn perinet_matches_lammps() {
         "d_breakage",
         "(d) breakage, uniaxial pull",
         900,
+        1,
+        HISTORY_TOL,
+    );
+    trajectory_case(
+        &mut report,
+        &work,
+        "g_bending_breakage",
+        "(g) bending + breakage, uniaxial pull",
+        300,
         1,
         HISTORY_TOL,
     );

@@ -205,7 +205,7 @@ impl Bonds {
                 k: k[b],
                 dr_crit: ctx
                     .breaks
-                    .map_or(f64::INFINITY, |br| br.critical_strain[b] * l_eff[b]),
+                    .map_or(f64::INFINITY, |state| state.critical_strain[b] * l_eff[b]),
                 dr_contact: contact.map_or(f64::NEG_INFINITY, |c| c.strain * l_eff[b]),
             })
             .collect();
@@ -423,8 +423,8 @@ impl Effect for Bonds {
             (true, false) => self.kernel::<true, false>(x, breaks, forces),
             (true, true) => self.kernel::<true, true>(x, breaks, forces),
         }
-        if let Some(br) = breaks {
-            br.sort_fresh();
+        if let Some(state) = breaks {
+            state.sort_fresh();
         }
     }
 
@@ -448,7 +448,7 @@ impl Effect for Bonds {
         super::det_sum(self.len(), |b| {
             let (i, j) = ctx.topo.pairs[b];
             let dr = (x[j as usize] - x[i as usize]).norm() - ctx.topo.r0[b];
-            let broken = ctx.breaks.is_some_and(|br| br.is_broken(b));
+            let broken = ctx.breaks.is_some_and(|state| state.is_broken(b));
             let mut e = if broken { 0.0 } else { 0.5 * dr * dr };
             if let Some(c) = &self.contact {
                 e += c.energy(dr, self.l_eff[b]);
@@ -459,7 +459,7 @@ impl Effect for Bonds {
 
     /// Energy held by bonds when they broke (zJ).
     fn released(&self, ctx: &Ctx) -> f64 {
-        ctx.breaks.map_or(0.0, |br| br.released_total())
+        ctx.breaks.map_or(0.0, |state| state.released_total())
     }
 
     fn cut_force(&self, x: &[Vector3<f64>], ctx: &Ctx, plane: usize) -> Vector3<f64> {

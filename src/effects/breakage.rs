@@ -125,10 +125,10 @@ impl BreakState {
 
     /// (broken bonds, broken crosslink bonds).
     pub fn broken_counts(&self, topo: &Topology) -> (usize, usize) {
-        let xl = (0..self.len())
+        let crosslinks = (0..self.len())
             .filter(|&b| self.is_broken(b) && topo.kind[b] == BondKind::Crosslink)
             .count();
-        (self.broken_count(), xl)
+        (self.broken_count(), crosslinks)
     }
 
     /// Fraction of each node's bonds that are broken.

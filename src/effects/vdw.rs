@@ -290,7 +290,7 @@ impl Vdw {
 
     #[inline(always)]
     fn active(tag: u32, broken: Option<&BreakState>) -> bool {
-        tag == UNTAGGED || broken.is_some_and(|br| br.is_broken(tag as usize))
+        tag == UNTAGGED || broken.is_some_and(|state| state.is_broken(tag as usize))
     }
 
     /// Force on i from j (pN).
@@ -414,11 +414,11 @@ impl Effect for Vdw {
     /// the pair's LJ energy appears at that moment (large and positive if the nodes sit in the
     /// capped core), so it is booked against the energy the break released.
     fn after_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx) {
-        let Some(br) = ctx.breaks else { return };
+        let Some(state) = ctx.breaks else { return };
         if self.rule != BondedPairs::ExcludeWhileBonded {
             return;
         }
-        for b in br.fresh() {
+        for b in state.fresh() {
             let b = b as usize;
             if ctx.topo.kind[b] != BondKind::Crosslink {
                 continue;

@@ -86,8 +86,8 @@ struct Schedule {
 }
 
 impl Schedule {
-    fn new(ls: &LoadedScene, dt: f64, steps: u64) -> Self {
-        let o = &ls.scene.output;
+    fn new(scene: &LoadedScene, dt: f64, steps: u64) -> Self {
+        let o = &scene.output;
         let to_steps = |t: f64| ((t / dt).round() as u64).min(steps);
         let mut vtk_steps: Vec<u64> = o.vtk_times.iter().map(|&t| to_steps(t)).collect();
         vtk_steps.sort_unstable();
@@ -200,24 +200,24 @@ fn progress(steps: u64, quiet: bool) -> indicatif::ProgressBar {
 }
 
 /// Runs a scene to completion and writes its outputs into `opts.out`.
-pub fn run(ls: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
-    run_observed(ls, opts, &mut |_| {})
+pub fn run(scene: &LoadedScene, opts: &RunOptions) -> Result<Summary> {
+    run_observed(scene, opts, &mut |_| {})
 }
 
 /// As [`run`], and calls `observer` with the simulation at every history row (t = 0
 /// included), for measurements a study adds without touching the engine (e.g. the lateral
 /// contraction of S5).
 pub fn run_observed(
-    ls: &LoadedScene,
+    scene: &LoadedScene,
     opts: &RunOptions,
     observer: &mut (dyn FnMut(&Simulation) + Send),
 ) -> Result<Summary> {
-    super::with_threads(opts.threads, || run_in_pool(ls, opts, observer))?
+    super::with_threads(opts.threads, || run_in_pool(scene, opts, observer))?
 }
 
 /// The checkpoint to resume from, if asked and present, checked against the scene.
 fn saved_state(
-    ls: &LoadedScene,
+    scene: &LoadedScene,
     opts: &RunOptions,
     digest: u64,
 ) -> Result<Option<checkpoint::Checkpoint>> {
@@ -228,7 +228,7 @@ fn saved_state(
     if c.scene_digest != digest {
         return Err(Error::Other(format!(
             "{}: the checkpoint in {} is of another scene; remove it or choose another --out",
-            ls.path.display(),
+            scene.path.display(),
             opts.out.display()
         )));
     }
@@ -236,18 +236,19 @@ fn saved_state(
 }
 
 fn run_in_pool(
-    ls: &LoadedScene,
+    scene: &LoadedScene,
     opts: &RunOptions,
     observer: &mut (dyn FnMut(&Simulation) + Send),
 ) -> Result<Summary> {
-    let mut sim = Simulation::from_scene(ls)?;
+    let mut sim = Simulation::from_scene(scene)?;
     let (steps, dt) = (sim.time_step.steps, sim.dt);
     if let Some(b) = sim.time_step.bound.filter(|&b| dt > b) {
         eprintln!("warning: time step {dt} ns is above the stable bound {b} ns (allow_unstable_dt = true)");
     }
-    let schedule = Schedule::new(ls, dt, steps);
-    let digest = checkpoint::digest(&serde_json::to_string(&ls.scene).expect("scene serialises"));
-    let saved = saved_state(ls, opts, digest)?;
+    let schedule = Schedule::new(scene, dt, steps);
+    let digest =
+        checkpoint::digest(&serde_json::to_string(&scene.scene).expect("scene serialises"));
+    let saved = saved_state(scene, opts, digest)?;
     let mut writer = Writer::new(&opts.out, History::new(sim.columns()))?;
     let started = Instant::now();
     let resumed_from_step = saved.as_ref().map(|c| c.step);
@@ -300,7 +301,14 @@ fn run_in_pool(
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     writer.flush_history()?;
-    let summary = summarise(ls, &sim, &writer, wall, resumed_from_step, failure.as_ref());
+    let summary = summarise(
+        scene,
+        &sim,
+        &writer,
+        wall,
+        resumed_from_step,
+        failure.as_ref(),
+    );
     if let Some(w) = &summary.warning {
         eprintln!("warning: {w}");
     }
@@ -317,7 +325,7 @@ fn run_in_pool(
 
 /// The summary of a run that has ended (finished or stopped by `failure`).
 fn summarise(
-    ls: &LoadedScene,
+    scene: &LoadedScene,
     sim: &Simulation,
     writer: &Writer,
     wall: f64,
@@ -355,8 +363,8 @@ fn summarise(
         .zip(last.counters.iter().copied())
         .collect();
     Summary {
-        title: ls.scene.title.clone(),
-        scene: ls.path.display().to_string(),
+        title: scene.title.clone(),
+        scene: scene.path.display().to_string(),
         threads: rayon::current_num_threads(),
         steps: done,
         dt_ns: dt,

@@ -42,9 +42,9 @@ pub struct Simulation {
 
 impl Simulation {
     /// A scene's model at its reference state with the scene's time step.
-    pub fn from_scene(ls: &LoadedScene) -> Result<Self> {
-        let model = Model::build(ls)?;
-        let step = stable::choose(ls, &model)?;
+    pub fn from_scene(scene: &LoadedScene) -> Result<Self> {
+        let model = Model::build(scene)?;
+        let step = stable::choose(scene, &model)?;
         Ok(Simulation::new(model, step))
     }
 
@@ -289,8 +289,8 @@ impl Simulation {
         self.grip_work = Trapezoid::from_parts(c.grip_work);
         self.e0 = c.e0;
         self.bound_seen = c.bound_seen;
-        if let Some(br) = self.model.breaks.as_ref() {
-            br.restore(&c.broken, &c.released);
+        if let Some(state) = self.model.breaks.as_ref() {
+            state.restore(&c.broken, &c.released);
         }
         let x = self.state.x.clone();
         let (ctx, effects) = self.model.parts();

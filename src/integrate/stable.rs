@@ -77,14 +77,14 @@ fn stiffest_effect(model: &Model, x: &[Vector3<f64>], p: usize) -> Option<usize>
 
 /// The time step of a scene's run: `run.dt` (refused above the bound unless
 /// `allow_unstable_dt`), else `run.dt_fraction` of the bound at the reference state.
-pub fn choose(ls: &LoadedScene, model: &Model) -> Result<TimeStep> {
-    let r = &ls.scene.run;
+pub fn choose(scene: &LoadedScene, model: &Model) -> Result<TimeStep> {
+    let r = &scene.run;
     let found = bound_at(model, &model.net.x0);
     let bound = found.map(|f| f.0);
     let dt = match (r.dt, bound) {
         (Some(dt), Some(b)) if dt > b && !r.allow_unstable_dt => {
             return Err(Error::UnstableStep {
-                path: ls.path.clone(),
+                path: scene.path.clone(),
                 dt,
                 bound: b,
             });
@@ -93,7 +93,7 @@ pub fn choose(ls: &LoadedScene, model: &Model) -> Result<TimeStep> {
         (None, Some(b)) => r.dt_fraction * b,
         (None, None) => {
             return Err(Error::Invalid {
-                path: ls.path.clone(),
+                path: scene.path.clone(),
                 field: "run.dt".into(),
                 value: "absent".into(),
                 allowed: "given: this scene has nothing stiff to bound the step".into(),
@@ -118,7 +118,7 @@ pub fn choose(ls: &LoadedScene, model: &Model) -> Result<TimeStep> {
             _ => String::new(),
         };
         return Err(Error::Invalid {
-            path: ls.path.clone(),
+            path: scene.path.clone(),
             field: "run.dt".into(),
             value: format!("{dt:e} ns"),
             allowed: format!(

@@ -43,8 +43,8 @@ fn segments(net: &Network) -> Vec<(usize, usize)> {
 }
 
 /// Finds the crossovers. Touching segment pairs of the same two fibres belong to one crossover
-/// when their segment indices are within `join` of each other along both fibres.
-pub fn find(net: &Network, contact_distance: f64, join: usize) -> Vec<Crossover> {
+/// when their segment indices are within `join_within` of each other along both fibres.
+pub fn find(net: &Network, contact_distance: f64, join_within: usize) -> Vec<Crossover> {
     let segs = segments(net);
     let mids: Vec<Vector3<f64>> = segs
         .iter()
@@ -92,50 +92,55 @@ pub fn find(net: &Network, contact_distance: f64, join: usize) -> Vec<Crossover>
         {
             end += 1;
         }
-        let group = &contacts[start..end];
-        let mut parent: Vec<usize> = (0..group.len()).collect();
-        fn root(p: &mut [usize], mut i: usize) -> usize {
-            while p[i] != i {
-                p[i] = p[p[i]];
-                i = p[i];
-            }
-            i
-        }
-        for i in 0..group.len() {
-            for j in i + 1..group.len() {
-                if group[i].sa.abs_diff(group[j].sa) <= join
-                    && group[i].sb.abs_diff(group[j].sb) <= join
-                {
-                    let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
-                    if ri != rj {
-                        parent[ri.max(rj)] = ri.min(rj);
-                    }
-                }
-            }
-        }
-        let mut clusters: Vec<(usize, Crossover)> = Vec::new();
-        for (i, c) in group.iter().enumerate() {
-            let r = root(&mut parent, i);
-            match clusters.iter_mut().find(|(k, _)| *k == r) {
-                Some((_, x)) => {
-                    x.contacts.push(c.point);
-                    x.min_distance = x.min_distance.min(c.dist);
-                }
-                None => clusters.push((
-                    r,
-                    Crossover {
-                        a: c.a,
-                        b: c.b,
-                        contacts: vec![c.point],
-                        min_distance: c.dist,
-                    },
-                )),
-            }
-        }
-        out.extend(clusters.into_iter().map(|(_, c)| c));
+        out.extend(join(&contacts[start..end], join_within));
         start = end;
     }
     out
+}
+
+/// The crossovers of one fibre pair: its touching segment pairs, joined when their segment
+/// indices are within `within` of each other along both fibres (union-find).
+fn join(group: &[Contact], within: usize) -> Vec<Crossover> {
+    let mut parent: Vec<usize> = (0..group.len()).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for i in 0..group.len() {
+        for j in i + 1..group.len() {
+            if group[i].sa.abs_diff(group[j].sa) <= within
+                && group[i].sb.abs_diff(group[j].sb) <= within
+            {
+                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+                if ri != rj {
+                    parent[ri.max(rj)] = ri.min(rj);
+                }
+            }
+        }
+    }
+    let mut clusters: Vec<(usize, Crossover)> = Vec::new();
+    for (i, c) in group.iter().enumerate() {
+        let r = root(&mut parent, i);
+        match clusters.iter_mut().find(|(k, _)| *k == r) {
+            Some((_, x)) => {
+                x.contacts.push(c.point);
+                x.min_distance = x.min_distance.min(c.dist);
+            }
+            None => clusters.push((
+                r,
+                Crossover {
+                    a: c.a,
+                    b: c.b,
+                    contacts: vec![c.point],
+                    min_distance: c.dist,
+                },
+            )),
+        }
+    }
+    clusters.into_iter().map(|(_, c)| c).collect()
 }
 
 #[cfg(test)]

@@ -49,8 +49,8 @@ pub fn median(mut v: Vec<f64>) -> f64 {
 
 /// Runs `repeat` × `steps` steps, and after each repetition times every effect's force kernel
 /// over `steps` evaluations and its rebuild three times, at the state reached.
-pub fn bench(ls: &LoadedScene, steps: u64, repeat: usize) -> Result<BenchReport> {
-    let mut sim = Simulation::from_scene(ls)?;
+pub fn bench(scene: &LoadedScene, steps: u64, repeat: usize) -> Result<BenchReport> {
+    let mut sim = Simulation::from_scene(scene)?;
     let n = sim.model.net.nodes();
     let effects: Vec<&'static str> = sim.model.effects.iter().map(|e| e.name()).collect();
     let mut t_step = Vec::new();

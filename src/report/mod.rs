@@ -14,9 +14,9 @@ use nalgebra::Vector3;
 use serde::Serialize;
 
 /// `perinet check`: the scene is valid and this is what follows from it.
-pub fn check(ls: &LoadedScene) -> Result<Derived> {
-    let model = Model::build(ls)?;
-    let step = stable::choose(ls, &model)?;
+pub fn check(scene: &LoadedScene) -> Result<Derived> {
+    let model = Model::build(scene)?;
+    let step = stable::choose(scene, &model)?;
     Ok(model.derived(step.bound, step.dt, step.steps))
 }
 
@@ -71,8 +71,8 @@ pub fn strained(x0: &[Vector3<f64>], (exx, eyy): (f64, f64)) -> Vec<Vector3<f64>
         .collect()
 }
 
-pub fn forces(ls: &LoadedScene, strain: Option<(f64, f64)>) -> Result<ForcesReport> {
-    let mut model = Model::build(ls)?;
+pub fn forces(scene: &LoadedScene, strain: Option<(f64, f64)>) -> Result<ForcesReport> {
+    let mut model = Model::build(scene)?;
     let x = strained(&model.net.x0, strain.unwrap_or((0.0, 0.0)));
     let mut f = vec![Vector3::zeros(); x.len()];
     model.forces(&x, &mut f);
@@ -111,10 +111,10 @@ pub struct GenerateReport {
     pub bonded_crossovers: usize,
 }
 
-pub fn generate(ls: &LoadedScene) -> Result<GenerateReport> {
-    let net = model::build_network(ls)?;
-    let crossovers = model::find_crossovers(ls, &net).len();
-    let topo = model::build_topology(ls, &net);
+pub fn generate(scene: &LoadedScene) -> Result<GenerateReport> {
+    let net = model::build_network(scene)?;
+    let crossovers = model::find_crossovers(scene, &net).len();
+    let topo = model::build_topology(scene, &net);
     Ok(GenerateReport {
         crossovers,
         bonds: topo.len(),
@@ -125,9 +125,9 @@ pub fn generate(ls: &LoadedScene) -> Result<GenerateReport> {
 }
 
 /// The network of a scene at its reference state as one VTK frame.
-pub fn write_network_vtp(ls: &LoadedScene, net: Network, path: &std::path::Path) -> Result<()> {
-    let model = Model::from_network(ls, net)?;
-    let step = stable::choose(ls, &model)?;
+pub fn write_network_vtp(scene: &LoadedScene, net: Network, path: &std::path::Path) -> Result<()> {
+    let model = Model::from_network(scene, net)?;
+    let step = stable::choose(scene, &model)?;
     let sim = Simulation::new(model, step);
     crate::integrate::driver::write_frame(&sim, path)
 }

@@ -37,6 +37,13 @@ pub struct LoadedScene {
     pub path: PathBuf,
 }
 
+impl std::ops::Deref for LoadedScene {
+    type Target = Scene;
+    fn deref(&self) -> &Scene {
+        &self.scene
+    }
+}
+
 impl LoadedScene {
     /// Reads, parses and validates a scene file.
     pub fn from_file(path: &Path) -> Result<Self> {

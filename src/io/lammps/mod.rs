@@ -109,10 +109,10 @@ impl Export {
 
 /// The scene LAMMPS can run: every section a deck cannot carry removed, with a warning for
 /// each.
-pub fn compatible_scene(ls: &LoadedScene) -> (LoadedScene, Vec<String>) {
-    let mut out = ls.clone();
+pub fn compatible_scene(scene: &LoadedScene) -> (LoadedScene, Vec<String>) {
+    let mut out = scene.clone();
     let mut warnings = Vec::new();
-    for (name, why) in ls.scene.effects.lammps_unsupported() {
+    for (name, why) in scene.effects.lammps_unsupported() {
         out.scene.effects.drop_section(name);
         warnings.push(format!(
             "[effects.{name}] dropped: {why}; the export and its scene.toml run without it"
@@ -139,11 +139,11 @@ fn atom_types(model: &Model) -> (Vec<u32>, Vec<f64>, Vec<f64>) {
     (types, volume, mass)
 }
 
-/// Exports a model built from `ls` (which must already be [`compatible_scene`]).
-pub fn export(ls: &LoadedScene, model: &Model, opts: &ExportOptions) -> Result<Export> {
-    if let Some((name, why)) = ls.scene.effects.lammps_unsupported().first() {
+/// Exports a model built from `scene` (which must already be [`compatible_scene`]).
+pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Result<Export> {
+    if let Some((name, why)) = scene.effects.lammps_unsupported().first() {
         return Err(Error::Unsupported {
-            path: ls.path.clone(),
+            path: scene.path.clone(),
             what: format!(
                 "[effects.{name}] has no LAMMPS equivalent ({why}); export a scene without it (the CLI drops it with a warning)"
             ),
@@ -172,42 +172,19 @@ pub fn export(ls: &LoadedScene, model: &Model, opts: &ExportOptions) -> Result<E
         .collect::<Result<_>>()
         .map_err(|e| match e {
             Error::Other(what) => Error::Unsupported {
-                path: ls.path.clone(),
+                path: scene.path.clone(),
                 what,
             },
             e => e,
         })?;
     let warnings: Vec<String> = parts.iter().flat_map(|p| p.warnings.clone()).collect();
+    let data = data_file(scene, model, x, atom_type, masses, &parts);
 
-    // Box: the specimen faces, grown to hold the written positions.
-    let (mut lo, mut hi) = (model.net.bounds[0], model.net.bounds[1]);
-    for p in x {
-        lo = lo.inf(p);
-        hi = hi.sup(p);
-    }
-    let title = format!(
-        "LAMMPS data file from perinet export-lammps ({}), units nano, scene {}",
-        env!("CARGO_PKG_VERSION"),
-        ls.path.display()
-    );
-    let data = DataFile {
-        title,
-        positions: x,
-        velocities: &model.load.velocity,
-        molecule: model.net.fibre.iter().map(|f| f + 1).collect(),
-        atom_type,
-        masses,
-        sections: parts.iter().map(|p| p.data.clone()).collect(),
-        lo,
-        hi,
-    }
-    .to_text();
-
-    let dt = crate::integrate::stable::choose(ls, model)?;
+    let dt = crate::integrate::stable::choose(scene, model)?;
     let steps = opts.steps.unwrap_or(dt.steps);
-    let history_steps = ((ls.scene.output.history_every / dt.dt).round() as u64).max(1);
+    let history_steps = ((scene.output.history_every / dt.dt).round() as u64).max(1);
     let deck_in = DeckInput {
-        ls,
+        scene,
         model,
         parts: &parts,
         warnings: &warnings,
@@ -221,7 +198,7 @@ pub fn export(ls: &LoadedScene, model: &Model, opts: &ExportOptions) -> Result<E
         DeckKind::Forces => (forces_deck(&deck_in), FORCES_DECK),
         DeckKind::Run => (run_deck(&deck_in), RUN_DECK),
     };
-    let scene = scene_text(ls, model, opts, dt.dt, steps)?;
+    let scene = scene_text(scene, model, opts, dt.dt, steps)?;
     Ok(Export {
         data,
         deck,
@@ -237,26 +214,60 @@ pub fn export(ls: &LoadedScene, model: &Model, opts: &ExportOptions) -> Result<E
     })
 }
 
+/// The data file's text: the model's atoms, masses and velocities and the effects' sections.
+fn data_file(
+    scene: &LoadedScene,
+    model: &Model,
+    x: &[Vector3<f64>],
+    atom_type: Vec<u32>,
+    masses: Vec<f64>,
+    parts: &[LammpsPart],
+) -> String {
+    // Box: the specimen faces, grown to hold the written positions.
+    let (mut lo, mut hi) = (model.net.bounds[0], model.net.bounds[1]);
+    for p in x {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    let title = format!(
+        "LAMMPS data file from perinet export-lammps ({}), units nano, scene {}",
+        env!("CARGO_PKG_VERSION"),
+        scene.path.display()
+    );
+    DataFile {
+        title,
+        positions: x,
+        velocities: &model.load.velocity,
+        molecule: model.net.fibre.iter().map(|f| f + 1).collect(),
+        atom_type,
+        masses,
+        sections: parts.iter().map(|p| p.data.clone()).collect(),
+        lo,
+        hi,
+    }
+    .to_text()
+}
+
 /// The perinet scene of the export: the same physics, the network read from the data file.
 fn scene_text(
-    ls: &LoadedScene,
+    scene: &LoadedScene,
     model: &Model,
     opts: &ExportOptions,
     dt: f64,
     steps: u64,
 ) -> Result<String> {
-    let mut scene: Scene = ls.scene.clone();
-    scene.network = NetworkSource::Lammps(LammpsData {
+    let mut out: Scene = scene.scene.clone();
+    out.network = NetworkSource::Lammps(LammpsData {
         path: DATA_FILE.into(),
         spacing: Some(model.net.spacing),
     });
-    scene.run.dt = Some(dt);
+    out.run.dt = Some(dt);
     if opts.steps.is_some() {
         let duration = steps as f64 * dt;
-        scene.run.duration = duration;
-        scene.output.vtk_times.retain(|&t| t <= duration);
+        out.run.duration = duration;
+        out.output.vtk_times.retain(|&t| t <= duration);
     }
-    let body = toml::to_string(&scene)
+    let body = toml::to_string(&out)
         .map_err(|e| Error::Other(format!("cannot write the exported scene: {e}")))?;
     let note = if opts.positions.is_some() {
         "# The data file holds the exported (deformed) positions: this scene's reference state is\n\
@@ -267,12 +278,12 @@ fn scene_text(
     Ok(format!(
         "# perinet scene written by `perinet export-lammps` from {}:\n\
          # the same physics as the LAMMPS deck beside it, network read from {DATA_FILE}.\n{note}\n{body}",
-        ls.path.display()
+        scene.path.display()
     ))
 }
 
 struct DeckInput<'a> {
-    ls: &'a LoadedScene,
+    scene: &'a LoadedScene,
     model: &'a Model,
     parts: &'a [LammpsPart],
     warnings: &'a [String],
@@ -317,11 +328,11 @@ fn group_lines(s: &mut String, name: &str, ids: &[usize]) {
 
 /// The part every deck shares: system, force field, neighbour lists, cut-plane groups.
 fn common(d: &DeckInput, kind: &str) -> String {
-    let s = &d.ls.scene;
+    let s = &d.scene.scene;
     let m = d.model;
     let mut o = String::new();
     let _ = writeln!(o, "# perinet export-lammps: {} deck", kind);
-    let _ = writeln!(o, "# scene: {} ({})", d.ls.path.display(), s.title);
+    let _ = writeln!(o, "# scene: {} ({})", d.scene.path.display(), s.title);
     let counts: Vec<String> = d
         .parts
         .iter()
