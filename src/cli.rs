@@ -263,6 +263,15 @@ fn run_scene(scene: Option<&Path>, opts: RunOptions) -> Result<()> {
         "peak F_x {:.2} pN at {:.2} ns, peak F_y {:.2} pN at {:.2} ns, work {:.4e} zJ, broken bonds {}",
         s.peak_force_x_pN, s.peak_force_x_time_ns, s.peak_force_y_pN, s.peak_force_y_time_ns, s.work_end_zJ, s.broken_bonds
     );
+    let c = &s.checks;
+    let residual = c.residual_over_grip_work.map_or_else(String::new, |r| {
+        format!(": energy residual {:.3} % of the grip work", 100.0 * r)
+    });
+    if c.valid {
+        println!("checks passed{residual}");
+    } else {
+        println!("checks FAILED{residual}: {}", c.failed.join("; "));
+    }
     println!(
         "wrote {}/history.csv, summary.json, run.pvd ({} VTK frames)",
         opts.out.display(),

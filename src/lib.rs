@@ -23,3 +23,12 @@ pub mod scene;
 pub mod studies;
 
 pub use error::{Error, Result};
+
+/// The engine that computes: crate version and a digest of its source (see `build.rs`).
+/// Every run's summary carries it, and a study reuses a cached run only from the same engine.
+pub const ENGINE: &str = concat!(
+    "perinet ",
+    env!("CARGO_PKG_VERSION"),
+    "+src.",
+    env!("PERINET_SOURCE_DIGEST")
+);

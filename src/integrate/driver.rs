@@ -30,6 +30,10 @@ pub struct RunOptions {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[allow(non_snake_case)] // unit suffixes name the columns: force_x_pN, work_zJ
 pub struct Summary {
+    /// The engine that ran (crate version and source digest, [`crate::ENGINE`]).
+    pub engine: String,
+    /// Whether the run passed its own checks (energy balance, step bound, finite).
+    pub checks: crate::measure::RunChecks,
     pub title: String,
     pub scene: String,
     pub threads: usize,
@@ -362,7 +366,10 @@ fn summarise(
         .cloned()
         .zip(last.counters.iter().copied())
         .collect();
+    let checks = crate::measure::RunChecks::of(h, warning.is_some(), failure.is_some());
     Summary {
+        engine: crate::ENGINE.to_string(),
+        checks,
         title: scene.title.clone(),
         scene: scene.path.display().to_string(),
         threads: rayon::current_num_threads(),

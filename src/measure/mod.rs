@@ -62,6 +62,77 @@ impl Trapezoid {
     }
 }
 
+/// Largest energy residual a valid run may have, as a fraction of the work the grips put in
+/// (SPEC: a run that misses the balance by more than ~1 % is numerically wrong).
+pub const ENERGY_TOLERANCE: f64 = 0.01;
+
+/// The checks a run must pass before any number from it is published.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[allow(non_snake_case)]
+pub struct RunChecks {
+    /// Largest |energy residual| over the run (zJ).
+    pub residual_max_zJ: f64,
+    /// That over the largest grip work of the run; None when the grips did no work.
+    pub residual_over_grip_work: Option<f64>,
+    /// That over the largest change of the total energy; None when nothing changed.
+    pub residual_over_energy_change: Option<f64>,
+    /// The bound on the residual relative to the grip work (or, without grip work, to the
+    /// energy change).
+    pub tolerance: f64,
+    /// The time step was above a stable bound met during the run.
+    pub step_above_bound: bool,
+    /// The run went non-finite.
+    pub non_finite: bool,
+    /// Whether every check passed, and which failed.
+    pub valid: bool,
+    pub failed: Vec<String>,
+}
+
+impl RunChecks {
+    /// The checks of a finished (or stopped) run from its history.
+    pub fn of(h: &History, step_above_bound: bool, non_finite: bool) -> Self {
+        let max_abs = |f: &dyn Fn(&HistoryRow) -> f64| {
+            h.rows.iter().map(f).fold(0.0f64, |a, v| a.max(v.abs()))
+        };
+        let residual = max_abs(&|r| r.energy_residual_zJ);
+        let work = max_abs(&|r| r.grip_work_zJ);
+        let change = max_abs(&|r| r.grip_work_zJ - r.energy_residual_zJ);
+        let over_work = (work > 0.0).then(|| residual / work);
+        let over_change = (change > 0.0).then(|| residual / change);
+        let tolerance = ENERGY_TOLERANCE;
+        let mut failed = Vec::new();
+        match over_work.or(over_change) {
+            Some(r) if r > tolerance => failed.push(format!(
+                "energy residual {residual:.4e} zJ is {:.3} % of the {} (allowed {} %)",
+                100.0 * r,
+                if over_work.is_some() {
+                    "grip work"
+                } else {
+                    "energy change"
+                },
+                100.0 * tolerance
+            )),
+            _ => {}
+        }
+        if step_above_bound {
+            failed.push("the time step was above a stable bound met during the run".into());
+        }
+        if non_finite {
+            failed.push("the run went non-finite".into());
+        }
+        RunChecks {
+            residual_max_zJ: residual,
+            residual_over_grip_work: over_work,
+            residual_over_energy_change: over_change,
+            tolerance,
+            step_above_bound,
+            non_finite,
+            valid: failed.is_empty(),
+            failed,
+        }
+    }
+}
+
 /// Centred moving average over `half` samples on each side.
 pub fn smooth(y: &[f64], half: usize) -> Vec<f64> {
     (0..y.len())
@@ -111,6 +182,25 @@ mod tests {
             t.push(0.1, 3.0 * (k as f64 * 0.1));
         }
         assert!((t.value - 1.5).abs() < 1e-14);
+    }
+
+    #[test]
+    fn checks_gate_the_energy_residual() {
+        let row = |work: f64, residual: f64| HistoryRow {
+            grip_work_zJ: work,
+            energy_residual_zJ: residual,
+            ..Default::default()
+        };
+        let mut h = History::new(Columns::default());
+        h.rows = vec![row(0.0, 0.0), row(100.0, 0.5), row(200.0, -1.9)];
+        let c = RunChecks::of(&h, false, false);
+        assert!(c.valid, "{c:?}");
+        assert_eq!(c.residual_over_grip_work, Some(1.9 / 200.0));
+        h.rows.push(row(210.0, 2.2));
+        let c = RunChecks::of(&h, false, false);
+        assert!(!c.valid && c.failed[0].contains("grip work"), "{c:?}");
+        let c = RunChecks::of(&History::new(Columns::default()), true, false);
+        assert!(!c.valid && c.failed[0].contains("stable bound"));
     }
 
     #[test]
