@@ -157,8 +157,13 @@ fn generate_writes_csv_and_vtp_and_the_csv_reads_back() {
         .iter()
         .zip(&want)
         .all(|(a, b)| a.to_bits() == b.to_bits()));
-    let lines = ds["num_lines"].as_u64().unwrap() + ds["num_verts"].as_u64().unwrap();
-    assert_eq!(lines, m.net.fibres() as u64);
+    let cells = ds["num_lines"].as_u64().unwrap() + ds["num_verts"].as_u64().unwrap();
+    let kind = ds["cell_arrays"]["kind"]["values"].as_array().unwrap();
+    assert_eq!(kind.len() as u64, cells);
+    // Nothing is broken yet: every fibre whole, every crosslink bond a line.
+    let pieces = kind.iter().filter(|k| k.as_u64() == Some(0)).count();
+    assert_eq!(pieces, m.net.fibres());
+    assert_eq!(kind.len() - pieces, cn.crosslink_bonds);
 }
 
 const REQUIRED: [&str; 9] = [

@@ -73,6 +73,7 @@ impl Frame {
             force: &self.force,
             damage: &self.damage,
             fibre: &self.fibre,
+            intact: None,
         }
     }
 }
@@ -193,14 +194,13 @@ fn check_dataset(ds: &Value, f: &Frame, file: &Path) {
 
     // VTK numbers cells verts first: the 1-node fibre (id 17), then 10 and 24.
     let ca = ds["cell_arrays"].as_object().unwrap();
-    assert_eq!(
-        ca.len(),
-        1,
-        "cell arrays: {:?}",
-        ca.keys().collect::<Vec<_>>()
-    );
+    let mut cnames: Vec<&str> = ca.keys().map(String::as_str).collect();
+    cnames.sort_unstable();
+    assert_eq!(cnames, ["fibre", "kind"]);
     assert_eq!(ca["fibre"]["components"], 1);
     assert!(ca["fibre"].get("bits").is_none());
+    assert_eq!(ca["kind"]["type"], "unsigned char");
+    assert_eq!(as_u64s(&ca["kind"]["values"]), vec![0, 0, 0]);
     assert_eq!(as_u64s(&ca["fibre"]["values"]), vec![17, 10, 24]);
 }
 

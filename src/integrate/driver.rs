@@ -162,6 +162,7 @@ pub fn write_frame(sim: &Simulation, path: &Path) -> Result<()> {
         .bonds
         .as_ref()
         .map_or_else(|| vec![0.0; n], |b| b.damage(n));
+    let intact = intact_bonds(m);
     let frame = vtk::VtkFrame {
         time: sim.state.t,
         positions: &sim.state.x,
@@ -170,8 +171,35 @@ pub fn write_frame(sim: &Simulation, path: &Path) -> Result<()> {
         force: &sim.state.f,
         damage: &damage,
         fibre: &m.net.fibre,
+        intact: intact.as_ref().map(|(next, xl)| vtk::Intact {
+            next_intact: next,
+            crosslinks: xl,
+        }),
     };
     vtk::write_vtp(path, &m.net.offsets, &frame).map_err(|e| Error::Other(e.to_string()))
+}
+
+/// Per node, whether its fibre bond to the next node is intact, and the node pairs of the
+/// intact crosslink bonds: what a frame's cells follow.
+type IntactBonds = (Vec<bool>, Vec<(u32, u32)>);
+
+/// The intact bonds of the model (None without bonds: whole fibres are drawn).
+fn intact_bonds(m: &Model) -> Option<IntactBonds> {
+    use crate::network::topology::BondKind;
+    let b = m.bonds.as_ref()?;
+    let n = m.net.nodes();
+    let next = (0..n)
+        .map(|i| {
+            i + 1 < n
+                && b.between(i, i + 1)
+                    .is_some_and(|k| b.kind[k] == BondKind::Fibre && !b.is_broken(k))
+        })
+        .collect();
+    let crosslinks = (0..b.len())
+        .filter(|&k| b.kind[k] == BondKind::Crosslink && !b.is_broken(k))
+        .map(|k| b.pairs[k])
+        .collect();
+    Some((next, crosslinks))
 }
 
 fn progress(steps: u64, quiet: bool) -> indicatif::ProgressBar {

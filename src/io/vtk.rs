@@ -9,12 +9,19 @@
 //!
 //! Layout of a `.vtp` file:
 //! * points are the current node positions (nm);
-//! * each fibre with two or more nodes is one polyline (`Lines`), each
-//!   single-node fibre one vertex (`Verts`), empty fibres produce no cell;
+//! * cells are the intact material ([`intact_cells`]): a fibre is cut into one
+//!   polyline (`Lines`) per run of consecutive nodes still joined by an intact
+//!   bond to the next node, a run of one node is a vertex (`Verts`), and every
+//!   intact crosslink bond is a two-point line of its own.  A frame without
+//!   bond information ([`VtkFrame::intact`] = `None`, e.g. a scene without
+//!   bonds) draws each fibre whole;
 //! * point data: `displacement`, `velocity`, `force` (3 × Float64),
 //!   `damage` (Float64) and `fibre` (UInt32);
-//! * cell data: `fibre` (UInt32).  VTK numbers PolyData cells verts first,
-//!   then lines, so the cell array follows that order, not fibre order.
+//! * cell data: `fibre` (UInt32; of a crosslink, the fibre of its lower-numbered
+//!   node) and `kind` (UInt8: [`CellKind::Fibre`] = 0 for a piece of fibre,
+//!   [`CellKind::Crosslink`] = 1 for a crosslink bond).  VTK numbers PolyData
+//!   cells verts first, then lines, so the cell arrays follow that order: the
+//!   vertices, the fibre polylines in fibre order, then the crosslinks.
 //!
 //! Float data is written as uncompressed little-endian base64 binary through
 //! `vtkio`; this round-trips bit-exactly through VTK 9's
@@ -47,6 +54,135 @@ pub struct VtkFrame<'a> {
     pub damage: &'a [f64],
     /// Fibre id per node.
     pub fibre: &'a [u32],
+    /// Which bonds are intact, for cells that follow them; `None` draws every
+    /// fibre as one polyline.
+    pub intact: Option<Intact<'a>>,
+}
+
+/// The intact bonds of a frame, as plain data.
+#[derive(Debug, Clone, Copy)]
+pub struct Intact<'a> {
+    /// Per node: whether the bond between this node and the next node of its
+    /// fibre is intact (`false` when there is no such bond).  Ignored on the
+    /// last node of each fibre.
+    pub next_intact: &'a [bool],
+    /// Node pairs of the intact crosslink bonds.
+    pub crosslinks: &'a [(u32, u32)],
+}
+
+/// What a cell stands for (the `kind` cell array).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum CellKind {
+    /// A piece of fibre: a polyline, or a vertex for a piece of one node.
+    Fibre = 0,
+    /// An intact crosslink bond: a line of two points.
+    Crosslink = 1,
+}
+
+/// The cells of one frame, in VTK order (verts, then lines), with their cell
+/// data.  Point ids index the frame's points.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Cells {
+    /// One point per vertex cell.
+    pub verts: Vec<u64>,
+    /// Concatenated point ids of the line cells and the end offset of each.
+    pub line_connectivity: Vec<u64>,
+    pub line_ends: Vec<u64>,
+    /// Per cell (verts first, then lines): fibre id and kind.
+    pub fibre: Vec<u32>,
+    pub kind: Vec<CellKind>,
+}
+
+impl Cells {
+    /// Number of cells of each kind: (fibre pieces, crosslinks).
+    pub fn counts(&self) -> (usize, usize) {
+        let xl = self
+            .kind
+            .iter()
+            .filter(|&&k| k == CellKind::Crosslink)
+            .count();
+        (self.kind.len() - xl, xl)
+    }
+}
+
+/// The cells that show the intact material of a frame: each fibre of
+/// `offsets` (nodes `offsets[k]..offsets[k + 1]`) split after every node whose
+/// `next_intact` flag is false, one polyline per run of two or more nodes and
+/// one vertex per run of one, then one line per intact crosslink pair.  With
+/// `intact = None` every fibre is one run.  `fibre` is the per-node fibre id
+/// the cells are labelled with.
+///
+/// A pure function of plain data: the run loop derives the flags from its
+/// bonds, tests and other writers can give them directly.  Errors (as text)
+/// when the inputs do not fit together.
+pub fn intact_cells(
+    offsets: &[usize],
+    fibre: &[u32],
+    intact: Option<&Intact>,
+) -> Result<Cells, String> {
+    let n = fibre.len();
+    if offsets.first() != Some(&0) || offsets.last() != Some(&n) {
+        return Err(format!("fibre_offsets must run from 0 to {n} nodes"));
+    }
+    if let Some(k) = offsets.windows(2).position(|w| w[0] > w[1]) {
+        return Err(format!("fibre_offsets decreases at fibre {k}"));
+    }
+    if let Some(i) = intact {
+        if i.next_intact.len() != n {
+            return Err(format!(
+                "next_intact has {} flags for {n} nodes",
+                i.next_intact.len()
+            ));
+        }
+        if let Some(&(a, b)) = i
+            .crosslinks
+            .iter()
+            .find(|&&(a, b)| a as usize >= n || b as usize >= n)
+        {
+            return Err(format!(
+                "crosslink ({a}, {b}) names a node beyond the {n} nodes"
+            ));
+        }
+    }
+    // Runs of consecutive joined nodes: (first, end) node ranges.
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for w in offsets.windows(2) {
+        let (start, end) = (w[0], w[1]);
+        let mut first = start;
+        for i in start..end {
+            let joined = i + 1 < end && intact.is_none_or(|t| t.next_intact[i]);
+            if !joined {
+                runs.push((first, i + 1));
+                first = i + 1;
+            }
+        }
+    }
+    let mut c = Cells::default();
+    let mut line_fibre = Vec::new();
+    let mut line_kind = Vec::new();
+    for &(a, b) in &runs {
+        if b - a == 1 {
+            c.verts.push(a as u64);
+            c.fibre.push(fibre[a]);
+            c.kind.push(CellKind::Fibre);
+        } else {
+            c.line_connectivity.extend((a..b).map(|i| i as u64));
+            c.line_ends.push(c.line_connectivity.len() as u64);
+            line_fibre.push(fibre[a]);
+            line_kind.push(CellKind::Fibre);
+        }
+    }
+    for &(p, q) in intact.map_or(&[][..], |t| t.crosslinks) {
+        let (p, q) = (p.min(q), p.max(q));
+        c.line_connectivity.extend([u64::from(p), u64::from(q)]);
+        c.line_ends.push(c.line_connectivity.len() as u64);
+        line_fibre.push(fibre[p as usize]);
+        line_kind.push(CellKind::Crosslink);
+    }
+    c.fibre.extend(line_fibre);
+    c.kind.extend(line_kind);
+    Ok(c)
 }
 
 /// Failure to write a `.vtp` or `.pvd` file.  Every variant names the file
@@ -87,7 +223,9 @@ pub enum VtkError {
 /// a running simulation) never see a partial frame.
 pub fn write_vtp(path: &Path, fibre_offsets: &[usize], frame: &VtkFrame) -> Result<(), VtkError> {
     validate(path, fibre_offsets, frame)?;
-    let vtk = build_polydata(fibre_offsets, frame);
+    let cells = intact_cells(fibre_offsets, frame.fibre, frame.intact.as_ref())
+        .map_err(|r| invalid(path, r))?;
+    let vtk = build_polydata(cells, frame);
     write_atomically(path, |w| {
         vtk.write_xml(w).map_err(|source| VtkError::Vtk {
             path: path.to_path_buf(),
@@ -191,38 +329,15 @@ fn flatten(v: &[Vector3<f64>]) -> Vec<f64> {
     v.iter().flat_map(|p| [p.x, p.y, p.z]).collect()
 }
 
-fn build_polydata(offsets: &[usize], frame: &VtkFrame) -> Vtk {
-    let mut verts = Vec::new();
-    let mut vert_fibre = Vec::new();
-    let mut line_conn = Vec::new();
-    let mut line_ends = Vec::new();
-    let mut line_fibre = Vec::new();
-    for w in offsets.windows(2) {
-        let (start, end) = (w[0], w[1]);
-        // Cell fibre ids come from the per-node ids, not the CSR index, so
-        // cell and point `fibre` arrays always agree.
-        match end - start {
-            0 => {}
-            1 => {
-                verts.push(start as u64);
-                vert_fibre.push(frame.fibre[start]);
-            }
-            _ => {
-                line_conn.extend((start..end).map(|i| i as u64));
-                line_ends.push(line_conn.len() as u64);
-                line_fibre.push(frame.fibre[start]);
-            }
-        }
-    }
+fn build_polydata(cells: Cells, frame: &VtkFrame) -> Vtk {
     let topo = |connectivity: Vec<u64>, offsets: Vec<u64>| {
         (!offsets.is_empty()).then_some(VertexNumbers::XML {
             connectivity,
             offsets,
         })
     };
-    let vert_ends = (1..=verts.len() as u64).collect();
-    let mut cell_fibre = vert_fibre;
-    cell_fibre.extend(line_fibre);
+    let vert_ends = (1..=cells.verts.len() as u64).collect();
+    let kind: Vec<u8> = cells.kind.iter().map(|&k| k as u8).collect();
 
     let point_data = vec![
         // Marking displacement as the active vector lets ParaView's
@@ -237,7 +352,10 @@ fn build_polydata(offsets: &[usize], frame: &VtkFrame) -> Vtk {
         Attribute::scalars("damage", 1).with_data(frame.damage.to_vec()),
         Attribute::generic("fibre", 1).with_data(frame.fibre.to_vec()),
     ];
-    let cell_data = vec![Attribute::generic("fibre", 1).with_data(cell_fibre)];
+    let cell_data = vec![
+        Attribute::generic("fibre", 1).with_data(cells.fibre),
+        Attribute::generic("kind", 1).with_data(kind),
+    ];
 
     Vtk {
         // 1.0 is the XML version that introduced 64-bit block headers, which
@@ -248,8 +366,8 @@ fn build_polydata(offsets: &[usize], frame: &VtkFrame) -> Vtk {
         file_path: None,
         data: DataSet::inline(PolyDataPiece {
             points: IOBuffer::F64(flatten(frame.positions)),
-            verts: topo(verts, vert_ends),
-            lines: topo(line_conn, line_ends),
+            verts: topo(cells.verts, vert_ends),
+            lines: topo(cells.line_connectivity, cells.line_ends),
             polys: None,
             strips: None,
             data: Attributes {
@@ -414,6 +532,7 @@ mod tests {
                 force: &self.force,
                 damage: &self.damage,
                 fibre: &self.fibre,
+                intact: None,
             }
         }
     }
@@ -459,6 +578,10 @@ mod tests {
             panic!("cell fibre missing")
         };
         assert_eq!(cell.data, IOBuffer::U32(vec![1, 0, 2]));
+        let Attribute::DataArray(kind) = &piece.data.cell[1] else {
+            panic!("cell kind missing")
+        };
+        assert_eq!(kind.data, IOBuffer::U8(vec![0, 0, 0]));
         let Attribute::DataArray(pts) = &piece.data.point[3] else {
             panic!("damage missing")
         };
@@ -540,6 +663,79 @@ mod tests {
         let d = Data::new(&[0, 2]);
         write_vtp(&path, &[0, 2], &d.frame()).unwrap();
         assert!(fs::read_to_string(&path).unwrap().starts_with("<VTKFile"));
+    }
+
+    /// Fibres 0..5 and 5..8, crosslink (1, 6): the bonds 1-2 and 3-4 of fibre 0 broken.
+    #[test]
+    fn cells_split_at_broken_bonds_and_add_crosslinks() {
+        let offsets = [0, 5, 8];
+        let fibre = [0, 0, 0, 0, 0, 9, 9, 9];
+        let next = [true, false, true, false, true, true, true, true];
+        let xl = [(6, 1)];
+        let intact = Intact {
+            next_intact: &next,
+            crosslinks: &xl,
+        };
+        let c = intact_cells(&offsets, &fibre, Some(&intact)).unwrap();
+        // Runs 0-1, 2-3, 4 (a vertex), 5-7; then the crosslink, lower node first.
+        assert_eq!(c.verts, vec![4]);
+        assert_eq!(c.line_connectivity, vec![0, 1, 2, 3, 5, 6, 7, 1, 6]);
+        assert_eq!(c.line_ends, vec![2, 4, 7, 9]);
+        assert_eq!(c.fibre, vec![0, 0, 0, 9, 0]);
+        use CellKind::{Crosslink as X, Fibre as F};
+        assert_eq!(c.kind, vec![F, F, F, F, X]);
+        assert_eq!(c.counts(), (4, 1));
+        // Without bond information each fibre is whole, whatever the flags say.
+        let whole = intact_cells(&offsets, &fibre, None).unwrap();
+        assert_eq!(whole.line_ends, vec![5, 8]);
+        assert!(whole.verts.is_empty());
+        // The flag of a fibre's last node never joins it to the next fibre.
+        let all = [true; 8];
+        let none: [(u32, u32); 0] = [];
+        let c = intact_cells(
+            &offsets,
+            &fibre,
+            Some(&Intact {
+                next_intact: &all,
+                crosslinks: &none,
+            }),
+        )
+        .unwrap();
+        assert_eq!(c, whole);
+    }
+
+    #[test]
+    fn cells_reject_inputs_that_do_not_fit() {
+        let fibre = [0, 0, 1];
+        let check = |next: &[bool], xl: &[(u32, u32)], want: &str| {
+            let intact = Intact {
+                next_intact: next,
+                crosslinks: xl,
+            };
+            let e = intact_cells(&[0, 2, 3], &fibre, Some(&intact)).unwrap_err();
+            assert!(e.contains(want), "{e}");
+        };
+        check(&[true, true], &[], "2 flags for 3 nodes");
+        check(&[true; 3], &[(0, 3)], "(0, 3)");
+        assert!(intact_cells(&[0, 2], &fibre, None).is_err());
+        assert!(intact_cells(&[0, 3, 2, 3], &fibre, None).is_err());
+    }
+
+    #[test]
+    fn intact_flags_of_the_wrong_length_are_an_error_and_leave_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.vtp");
+        let d = Data::new(&[0, 2, 5]);
+        let mut f = d.frame();
+        let next = [true; 4];
+        f.intact = Some(Intact {
+            next_intact: &next,
+            crosslinks: &[],
+        });
+        let err = write_vtp(&path, &[0, 2, 5], &f).unwrap_err();
+        assert!(matches!(err, VtkError::Invalid { .. }), "{err}");
+        assert!(err.to_string().contains("4 flags for 5 nodes"), "{err}");
+        assert!(dir_is_empty(dir.path()));
     }
 
     #[test]
