@@ -76,7 +76,10 @@ impl Schedule {
     fn new(ls: &LoadedScene, dt: f64, steps: u64) -> Self {
         let o = &ls.scene.output;
         let to_steps = |t: f64| ((t / dt).round() as u64).min(steps);
-        let mut vtk_steps: Vec<u64> = o.vtk_times.iter().map(|&t| to_steps(t)).collect();
+        // A frame time is the first step at or after it, by the rule that sets the step
+        // count (model.rs): `vtk_times = [duration]` is then the last step, not the one before.
+        let at_time = |t: f64| ((t / dt - 1e-9).ceil().max(0.0) as u64).min(steps);
+        let mut vtk_steps: Vec<u64> = o.vtk_times.iter().map(|&t| at_time(t)).collect();
         vtk_steps.sort_unstable();
         vtk_steps.dedup();
         Schedule {
