@@ -38,6 +38,12 @@ pub enum Error {
         effect: String,
         saved: PathBuf,
     },
+    #[error("the run was stopped at step {step} (t = {time} ns) before its end: {reason}")]
+    Stopped {
+        reason: String,
+        step: u64,
+        time: f64,
+    },
     #[error("{0}")]
     Network(String),
     #[error("{0}")]

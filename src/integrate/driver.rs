@@ -9,6 +9,7 @@ use crate::measure::HistoryRow;
 use crate::model::{Derived, Model};
 use crate::scene::LoadedScene;
 use std::io::IsTerminal;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -232,13 +233,29 @@ pub fn run_observed(
     opts: &RunOptions,
     observer: &mut (dyn FnMut(&Simulation) + Send),
 ) -> Result<Summary> {
+    run_controlled(ls, opts, &mut |sim| {
+        observer(sim);
+        ControlFlow::Continue(())
+    })
+}
+
+/// As [`run_observed`], and the observer decides at every history row whether the run goes
+/// on (progress reports, Ctrl-C in Python). `ControlFlow::Break(reason)` stops the run at
+/// that row: it writes its history, a checkpoint when the scene asks for checkpoints (so
+/// `--resume` continues from there), and a summary whose `stopped` gives the reason and the
+/// step, then returns [`Error::Stopped`].
+pub fn run_controlled(
+    ls: &LoadedScene,
+    opts: &RunOptions,
+    observer: &mut (dyn FnMut(&Simulation) -> ControlFlow<String> + Send),
+) -> Result<Summary> {
     super::with_threads(opts.threads, || run_in_pool(ls, opts, observer))?
 }
 
 fn run_in_pool(
     ls: &LoadedScene,
     opts: &RunOptions,
-    observer: &mut (dyn FnMut(&Simulation) + Send),
+    observer: &mut (dyn FnMut(&Simulation) -> ControlFlow<String> + Send),
 ) -> Result<Summary> {
     let model = Model::build(ls)?;
     let steps = model.derived.steps;
@@ -268,6 +285,8 @@ fn run_in_pool(
     let started = Instant::now();
     let mut sim = Simulation::new(model);
     let resumed_from_step = saved.as_ref().map(|c| c.step);
+    // Set when the observer stops the run: the reason.
+    let mut halt: Option<String> = None;
     match saved {
         Some(c) => {
             sim.restore(&c)?;
@@ -276,7 +295,7 @@ fn run_in_pool(
         }
         None => {
             let first = sim.sample();
-            observer(&sim);
+            halt = observer(&sim).break_value();
             writer.rows.push(first);
             if schedule.vtk(0, steps) {
                 writer.frame(&sim, "frame_000000.vtp", true)?;
@@ -287,7 +306,7 @@ fn run_in_pool(
     bar.set_position(sim.state.step);
     let mut stopped = None;
     let mut failure = None;
-    while sim.state.step < steps {
+    while halt.is_none() && sim.state.step < steps {
         if let Err(nf) = sim.step() {
             let saved = opts.out.join("last_good.vtp");
             writer.frame(&sim, "last_good.vtp", false)?;
@@ -307,7 +326,7 @@ fn run_in_pool(
         let s = sim.state.step;
         if schedule.history(s, steps) {
             let row = sim.sample();
-            observer(&sim);
+            halt = observer(&sim).break_value();
             writer.rows.push(row);
             bar.set_position(s);
             bar.set_message(format!(
@@ -319,11 +338,24 @@ fn run_in_pool(
             writer.frame(&sim, &format!("frame_{s:06}.vtp"), true)?;
             writer.flush_history()?;
         }
-        if schedule.checkpoint(s, steps) {
+        let halted = halt.is_some() && schedule.checkpoint_every > 0 && s < steps;
+        if schedule.checkpoint(s, steps) || halted {
             writer.flush_history()?;
             let c = sim.checkpoint(digest, &writer.rows, &writer.frames);
             checkpoint::write(&opts.out.join(CHECKPOINT), &c)?;
         }
+    }
+    // A stop at the last step is a finished run.
+    if let (Some(reason), true) = (&halt, sim.state.step < steps) {
+        let (step, time) = (sim.state.step, sim.state.t);
+        stopped = Some(format!(
+            "{reason} at step {step} of {steps} (t = {time} ns)"
+        ));
+        failure = Some(Error::Stopped {
+            reason: reason.clone(),
+            step,
+            time,
+        });
     }
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
