@@ -417,6 +417,22 @@ const CASES: &[Case] = &[
         names_scene: true,
     },
     Case {
+        file: "output_lammps_dump_path",
+        fragments: &[
+            "field `output.lammps_dump` = \"../traj.lammpstrj\"",
+            "a file name inside the output folder (no `/`)",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "output_lammps_dump_reserved",
+        fragments: &[
+            "field `output.lammps_dump` = \"history.csv\"",
+            "other than history.csv, summary.json, run.pvd, checkpoint.bin, last_good.vtp, vtk",
+        ],
+        names_scene: true,
+    },
+    Case {
         file: "wrong_type_string_for_number",
         fragments: &[
             "line 4, column 11",

@@ -1,5 +1,6 @@
 //! A run killed with SIGKILL at any moment and resumed with `--resume` finishes with a
-//! history identical, byte for byte, to the uninterrupted run (issue 5).
+//! history identical, byte for byte, to the uninterrupted run (issue 5), and so is its LAMMPS
+//! dump (issue 12).
 
 use std::path::Path;
 use std::process::Command;
@@ -34,6 +35,7 @@ duration = 6.0
 history_every = 0.05
 vtk_every = 2.0
 checkpoint_every = 0.4
+lammps_dump = "traj.lammpstrj"
 "#;
 
 fn perinet() -> Command {
@@ -120,6 +122,16 @@ fn killed_and_resumed_run_gives_identical_history() {
     assert!(
         got == want,
         "resumed history differs from the uninterrupted one"
+    );
+    // The LAMMPS dump too: frames written after the last checkpoint (or torn by the kill)
+    // were cut off on resume and written again.
+    let dump_a = std::fs::read(reference.join("traj.lammpstrj")).unwrap();
+    let dump_b = std::fs::read(out.join("traj.lammpstrj")).unwrap();
+    assert!(
+        dump_a == dump_b,
+        "resumed dump differs from the uninterrupted one ({} vs {} bytes)",
+        dump_b.len(),
+        dump_a.len()
     );
     let pvd_a = std::fs::read_to_string(reference.join("run.pvd")).unwrap();
     let pvd_b = std::fs::read_to_string(out.join("run.pvd")).unwrap();

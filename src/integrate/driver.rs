@@ -4,7 +4,7 @@
 
 use super::Simulation;
 use crate::error::{Error, Result};
-use crate::io::{atomic, checkpoint, vtk};
+use crate::io::{atomic, checkpoint, dump, vtk};
 use crate::measure::HistoryRow;
 use crate::model::{Derived, Model};
 use crate::scene::LoadedScene;
@@ -106,11 +106,14 @@ impl Schedule {
         step.is_multiple_of(self.history_every) || step == last
     }
     fn vtk(&self, step: u64, last: u64) -> bool {
-        self.vtk
-            && (step == 0
-                || step == last
-                || (self.vtk_every > 0 && step.is_multiple_of(self.vtk_every))
-                || self.vtk_steps.binary_search(&step).is_ok())
+        self.vtk && self.frame(step, last)
+    }
+    /// A frame is due (VTK when `output.vtk`, the LAMMPS dump when `output.lammps_dump`).
+    fn frame(&self, step: u64, last: u64) -> bool {
+        step == 0
+            || step == last
+            || (self.vtk_every > 0 && step.is_multiple_of(self.vtk_every))
+            || self.vtk_steps.binary_search(&step).is_ok()
     }
 }
 
@@ -118,6 +121,7 @@ struct Writer {
     out: PathBuf,
     rows: Vec<HistoryRow>,
     frames: Vec<(f64, PathBuf)>,
+    dump: Option<dump::DumpWriter>,
 }
 
 impl Writer {
@@ -127,6 +131,7 @@ impl Writer {
             out: out.to_path_buf(),
             rows: Vec::new(),
             frames: Vec::new(),
+            dump: None,
         })
     }
 
@@ -204,6 +209,44 @@ fn intact_bonds(m: &Model) -> Option<IntactBonds> {
         .map(|k| b.pairs[k])
         .collect();
     Some((next, crosslinks))
+}
+
+/// Opens the scene's LAMMPS dump in `out`: new, or cut back to the frames up to the step a
+/// resumed run continues from.
+fn open_dump(
+    ls: &LoadedScene,
+    out: &Path,
+    resume: Option<u64>,
+) -> Result<Option<dump::DumpWriter>> {
+    let Some(name) = &ls.scene.output.lammps_dump else {
+        return Ok(None);
+    };
+    let path = out.join(name);
+    Ok(Some(match resume {
+        Some(step) => dump::DumpWriter::resume(&path, step)?,
+        None => dump::DumpWriter::create(&path)?,
+    }))
+}
+
+/// Appends the current state to the LAMMPS dump.
+fn write_dump(sim: &Simulation, w: &mut dump::DumpWriter) -> Result<()> {
+    let m = &sim.model;
+    let n = m.net.nodes();
+    let damage = m
+        .bonds
+        .as_ref()
+        .map_or_else(|| vec![0.0; n], |b| b.damage(n));
+    let mol: Vec<u32> = m.net.fibre.iter().map(|f| f + 1).collect();
+    w.append(&dump::DumpFrame {
+        step: sim.state.step,
+        bounds: dump::bounds(m.net.bounds, &sim.state.x),
+        mol: &mol,
+        atom_type: &dump::atom_types(&m.volume, &m.mass),
+        x: &sim.state.x,
+        v: &sim.state.v,
+        f: &sim.state.f,
+        damage: &damage,
+    })
 }
 
 fn progress(steps: u64, quiet: bool) -> indicatif::ProgressBar {
@@ -287,6 +330,7 @@ fn run_in_pool(
     let resumed_from_step = saved.as_ref().map(|c| c.step);
     // Set when the observer stops the run: the reason.
     let mut halt: Option<String> = None;
+    writer.dump = open_dump(ls, &opts.out, saved.as_ref().map(|c| c.step))?;
     match saved {
         Some(c) => {
             sim.restore(&c)?;
@@ -299,6 +343,9 @@ fn run_in_pool(
             writer.rows.push(first);
             if schedule.vtk(0, steps) {
                 writer.frame(&sim, "frame_000000.vtp", true)?;
+            }
+            if let Some(d) = writer.dump.as_mut() {
+                write_dump(&sim, d)?;
             }
         }
     }
@@ -337,6 +384,9 @@ fn run_in_pool(
         if schedule.vtk(s, steps) {
             writer.frame(&sim, &format!("frame_{s:06}.vtp"), true)?;
             writer.flush_history()?;
+        }
+        if let (Some(d), true) = (writer.dump.as_mut(), schedule.frame(s, steps)) {
+            write_dump(&sim, d)?;
         }
         let halted = halt.is_some() && schedule.checkpoint_every > 0 && s < steps;
         if schedule.checkpoint(s, steps) || halted {

@@ -3,6 +3,7 @@
 
 pub mod atomic;
 pub mod checkpoint;
+pub mod dump;
 pub mod lammps;
 pub mod table;
 pub mod vtk;

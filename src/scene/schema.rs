@@ -385,6 +385,11 @@ pub struct Output {
     /// Interval of checkpoints (ns) that `perinet run --resume` continues from; 0 = none.
     #[serde(default)]
     pub checkpoint_every: f64,
+    /// File name, in the output folder, of a LAMMPS text dump written at the VTK frame steps
+    /// (OVITO reads it); none by default. Not serialised when absent, so that scenes without
+    /// it keep their checkpoint digest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lammps_dump: Option<String>,
 }
 
 fn d_box_min() -> [f64; 3] {

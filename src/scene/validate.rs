@@ -184,7 +184,41 @@ pub(super) fn validate(s: &Scene, path: &Path) -> Result<()> {
     for (i, t) in o.vtk_times.iter().enumerate() {
         c.within(&format!("output.vtk_times[{i}]"), *t, 0.0, r.duration)?;
     }
+    if let Some(name) = &o.lammps_dump {
+        check_dump_name(&c, name)?;
+    }
     Ok(())
+}
+
+/// Files and folders a run writes into its output folder besides the dump.
+const RUN_FILES: [&str; 6] = [
+    "history.csv",
+    "summary.json",
+    "run.pvd",
+    "checkpoint.bin",
+    "last_good.vtp",
+    "vtk",
+];
+
+/// The dump is a plain file name inside the output folder, not one of the run's own files.
+fn check_dump_name(c: &Checker, name: &str) -> Result<()> {
+    let plain = !name.is_empty()
+        && name != "."
+        && name != ".."
+        && !name.contains(['/', '\\', '\0'])
+        && !RUN_FILES.contains(&name);
+    if plain {
+        Ok(())
+    } else {
+        Err(c.fail(
+            "output.lammps_dump",
+            format!("{name:?}"),
+            &format!(
+                "a file name inside the output folder (no `/`), e.g. \"traj.lammpstrj\", other than {}",
+                RUN_FILES.join(", ")
+            ),
+        ))
+    }
 }
 
 /// The horizon must hold at least one neighbour along a fibre.
