@@ -4,7 +4,6 @@
 
 use perinet::integrate::driver::{self, RunOptions};
 use perinet::model::Model;
-use perinet::network::topology::BondKind;
 use perinet::scene::LoadedScene;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -325,7 +324,6 @@ pub fn forces(scene: &Scene, strain: (f64, f64)) -> Result<Forces> {
         "cut_force_x0_pN": cut(0),
         "cut_force_y0_pN": cut(1),
         "broken_bonds": model.bonds.as_ref().map(|b| b.broken_counts().0),
-        "crosslink_bonds": model.bonds.as_ref().map(|b| b.kind.iter().filter(|k| **k == BondKind::Crosslink).count()),
         "nodes": x.len(),
     })
     .to_string();
