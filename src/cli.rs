@@ -270,7 +270,7 @@ fn run_scene(scene: Option<&Path>, opts: RunOptions) -> Result<()> {
     if c.valid {
         println!("checks passed{residual}");
     } else {
-        println!("checks FAILED{residual}: {}", c.failed.join("; "));
+        println!("checks FAILED: {}", c.failed.join("; "));
     }
     println!(
         "wrote {}/history.csv, summary.json, run.pvd ({} VTK frames)",

@@ -36,6 +36,12 @@ pub enum Error {
     /// What a LAMMPS deck cannot express, for a scene file.
     #[error("{}: {what}", path.display())]
     Unsupported { path: PathBuf, what: String },
+    #[error("the run was stopped at step {step} (t = {time} ns) before its end: {reason}")]
+    Stopped {
+        reason: String,
+        step: u64,
+        time: f64,
+    },
     #[error("{0}")]
     Network(String),
     #[error(transparent)]

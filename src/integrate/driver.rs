@@ -3,13 +3,14 @@
 //! user input happen before the output folder is touched.
 
 use super::Simulation;
-use crate::error::{Error, Result};
-use crate::io::{atomic, checkpoint, vtk};
+use crate::error::{Error, NonFinite, Result};
+use crate::io::{atomic, checkpoint, dump, vtk};
 use crate::measure::History;
 use crate::model::Derived;
 use crate::scene::LoadedScene;
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -93,7 +94,11 @@ impl Schedule {
     fn new(scene: &LoadedScene, dt: f64, steps: u64) -> Self {
         let o = &scene.output;
         let to_steps = |t: f64| ((t / dt).round() as u64).min(steps);
-        let mut vtk_steps: Vec<u64> = o.vtk_times.iter().map(|&t| to_steps(t)).collect();
+        // A frame time is the first step at or after it, by the rule that sets the step
+        // count (integrate::stable): `vtk_times = [duration]` is then the last step, not the
+        // one before.
+        let at_time = |t: f64| ((t / dt - 1e-9).ceil().max(0.0) as u64).min(steps);
+        let mut vtk_steps: Vec<u64> = o.vtk_times.iter().map(|&t| at_time(t)).collect();
         vtk_steps.sort_unstable();
         vtk_steps.dedup();
         Schedule {
@@ -119,11 +124,14 @@ impl Schedule {
         step.is_multiple_of(self.history_every) || step == last
     }
     fn vtk(&self, step: u64, last: u64) -> bool {
-        self.vtk
-            && (step == 0
-                || step == last
-                || (self.vtk_every > 0 && step.is_multiple_of(self.vtk_every))
-                || self.vtk_steps.binary_search(&step).is_ok())
+        self.vtk && self.frame(step, last)
+    }
+    /// A frame is due (VTK when `output.vtk`, the LAMMPS dump when `output.lammps_dump`).
+    fn frame(&self, step: u64, last: u64) -> bool {
+        step == 0
+            || step == last
+            || (self.vtk_every > 0 && step.is_multiple_of(self.vtk_every))
+            || self.vtk_steps.binary_search(&step).is_ok()
     }
 }
 
@@ -131,6 +139,7 @@ struct Writer {
     out: PathBuf,
     history: History,
     frames: Vec<(f64, PathBuf)>,
+    dump: Option<dump::DumpWriter>,
 }
 
 impl Writer {
@@ -140,6 +149,7 @@ impl Writer {
             out: out.to_path_buf(),
             history,
             frames: Vec::new(),
+            dump: None,
         })
     }
 
@@ -176,6 +186,7 @@ pub fn write_frame(sim: &Simulation, path: &Path) -> Result<()> {
         .iter()
         .flat_map(|e| e.point_data(&sim.state.x, &ctx))
         .collect();
+    let intact = intact_bonds(m);
     let frame = vtk::VtkFrame {
         time: sim.state.t,
         positions: &sim.state.x,
@@ -185,8 +196,73 @@ pub fn write_frame(sim: &Simulation, path: &Path) -> Result<()> {
         damage: &damage,
         fibre: &m.net.fibre,
         extra: &extra,
+        intact: intact.as_ref().map(|(next, crosslinks)| vtk::Intact {
+            next_intact: next,
+            crosslinks,
+        }),
     };
     vtk::write_vtp(path, &m.net.offsets, &frame)
+}
+
+/// Per node, whether its fibre bond to the next node is intact, and the node pairs of the
+/// intact crosslink bonds: what a frame's cells follow.
+type IntactBonds = (Vec<bool>, Vec<(u32, u32)>);
+
+/// The intact bonds of the model (None without bonds: whole fibres are drawn).
+fn intact_bonds(m: &crate::model::Model) -> Option<IntactBonds> {
+    use crate::network::topology::BondKind;
+    let t = &m.topo;
+    if t.is_empty() {
+        return None;
+    }
+    let intact = |k: usize| m.breaks.as_ref().is_none_or(|b| !b.is_broken(k));
+    let n = m.net.nodes();
+    let next = (0..n)
+        .map(|i| {
+            i + 1 < n
+                && t.between(i, i + 1)
+                    .is_some_and(|k| t.kind[k] == BondKind::Fibre && intact(k))
+        })
+        .collect();
+    let crosslinks = (0..t.len())
+        .filter(|&k| t.kind[k] == BondKind::Crosslink && intact(k))
+        .map(|k| t.pairs[k])
+        .collect();
+    Some((next, crosslinks))
+}
+
+/// Opens the scene's LAMMPS dump in `out`: new, or cut back to the frames up to the step a
+/// resumed run continues from.
+fn open_dump(
+    scene: &LoadedScene,
+    out: &Path,
+    resume: Option<u64>,
+) -> Result<Option<dump::DumpWriter>> {
+    let Some(name) = &scene.output.lammps_dump else {
+        return Ok(None);
+    };
+    let path = out.join(name);
+    Ok(Some(match resume {
+        Some(step) => dump::DumpWriter::resume(&path, step)?,
+        None => dump::DumpWriter::create(&path)?,
+    }))
+}
+
+/// Appends the current state to the LAMMPS dump.
+fn write_dump(sim: &Simulation, w: &mut dump::DumpWriter) -> Result<()> {
+    let m = &sim.model;
+    let damage = m.damage();
+    let mol: Vec<u32> = m.net.fibre.iter().map(|f| f + 1).collect();
+    w.append(&dump::DumpFrame {
+        step: sim.state.step,
+        bounds: dump::bounds(m.net.bounds, &sim.state.x),
+        mol: &mol,
+        atom_type: &dump::atom_types(&m.volume, &m.mass),
+        x: &sim.state.x,
+        v: &sim.state.v,
+        f: &sim.state.f,
+        damage: &damage,
+    })
 }
 
 fn progress(steps: u64, quiet: bool) -> indicatif::ProgressBar {
@@ -216,6 +292,22 @@ pub fn run_observed(
     opts: &RunOptions,
     observer: &mut (dyn FnMut(&Simulation) + Send),
 ) -> Result<Summary> {
+    run_controlled(scene, opts, &mut |sim| {
+        observer(sim);
+        ControlFlow::Continue(())
+    })
+}
+
+/// As [`run_observed`], and the observer decides at every history row whether the run goes
+/// on (progress reports, Ctrl-C in Python). `ControlFlow::Break(reason)` stops the run at
+/// that row: it writes its history, a checkpoint when the scene asks for checkpoints (so
+/// `--resume` continues from there), and a summary whose `stopped` gives the reason and the
+/// step, then returns [`Error::Stopped`].
+pub fn run_controlled(
+    scene: &LoadedScene,
+    opts: &RunOptions,
+    observer: &mut (dyn FnMut(&Simulation) -> ControlFlow<String> + Send),
+) -> Result<Summary> {
     super::with_threads(opts.threads, || run_in_pool(scene, opts, observer))?
 }
 
@@ -239,10 +331,18 @@ fn saved_state(
     Ok(Some(c))
 }
 
+/// How a run loop ended before its last step.
+enum Halt {
+    /// A force evaluation went non-finite.
+    NonFinite(NonFinite),
+    /// The observer stopped the run, for this reason.
+    Stopped(String),
+}
+
 fn run_in_pool(
     scene: &LoadedScene,
     opts: &RunOptions,
-    observer: &mut (dyn FnMut(&Simulation) + Send),
+    observer: &mut (dyn FnMut(&Simulation) -> ControlFlow<String> + Send),
 ) -> Result<Summary> {
     let mut sim = Simulation::from_scene(scene)?;
     let (steps, dt) = (sim.time_step.steps, sim.dt);
@@ -254,8 +354,10 @@ fn run_in_pool(
         checkpoint::digest(&serde_json::to_string(&scene.scene).expect("scene serialises"));
     let saved = saved_state(scene, opts, digest)?;
     let mut writer = Writer::new(&opts.out, History::new(sim.columns()))?;
+    writer.dump = open_dump(scene, &opts.out, saved.as_ref().map(|c| c.step))?;
     let started = Instant::now();
     let resumed_from_step = saved.as_ref().map(|c| c.step);
+    let mut halt = None;
     match saved {
         Some(c) => {
             sim.restore(&c)?;
@@ -264,26 +366,67 @@ fn run_in_pool(
         }
         None => {
             let first = sim.sample();
-            observer(&sim);
+            halt = observer(&sim).break_value().map(Halt::Stopped);
             writer.history.rows.push(first);
             if schedule.vtk(0, steps) {
                 writer.frame(&sim, "frame_000000.vtp", true)?;
             }
+            if let Some(d) = writer.dump.as_mut() {
+                write_dump(&sim, d)?;
+            }
         }
     }
+    if halt.is_none() {
+        halt = step_loop(&mut sim, &mut writer, &schedule, observer, digest, opts)?;
+    }
+    let wall = started.elapsed().as_secs_f64();
+    writer.flush_history()?;
+    // A stop at the last step is a finished run.
+    let halt = halt.filter(|h| matches!(h, Halt::NonFinite(_)) || sim.state.step < steps);
+    let summary = summarise(scene, &sim, &writer, wall, resumed_from_step, halt.as_ref());
+    if let Some(w) = &summary.warning {
+        eprintln!("warning: {w}");
+    }
+    let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+    atomic::write(&opts.out.join("summary.json"), json.as_bytes())?;
+    match halt {
+        Some(Halt::NonFinite(failure)) => Err(Error::NonFinite {
+            failure,
+            saved: opts.out.join("last_good.vtp"),
+        }),
+        Some(Halt::Stopped(reason)) => Err(Error::Stopped {
+            reason,
+            step: sim.state.step,
+            time: sim.state.t,
+        }),
+        None => Ok(summary),
+    }
+}
+
+/// Steps to the end, writing rows, frames, dump frames and checkpoints on schedule; returns
+/// why it stopped early, if it did.
+fn step_loop(
+    sim: &mut Simulation,
+    writer: &mut Writer,
+    schedule: &Schedule,
+    observer: &mut (dyn FnMut(&Simulation) -> ControlFlow<String> + Send),
+    digest: u64,
+    opts: &RunOptions,
+) -> Result<Option<Halt>> {
+    let steps = sim.time_step.steps;
     let bar = progress(steps, opts.quiet);
     bar.set_position(sim.state.step);
-    let mut failure = None;
-    while sim.state.step < steps {
+    let mut halt = None;
+    while halt.is_none() && sim.state.step < steps {
         if let Err(nf) = sim.step() {
-            writer.frame(&sim, "last_good.vtp", false)?;
-            failure = Some(nf);
+            writer.frame(sim, "last_good.vtp", false)?;
+            halt = Some(Halt::NonFinite(nf));
             break;
         }
         let s = sim.state.step;
         if schedule.history(s, steps) {
             let row = sim.sample();
-            observer(&sim);
+            halt = observer(sim).break_value().map(Halt::Stopped);
             bar.set_position(s);
             bar.set_message(format!(
                 "strain {:.3}  broken {}",
@@ -293,38 +436,22 @@ fn run_in_pool(
             writer.history.rows.push(row);
         }
         if schedule.vtk(s, steps) {
-            writer.frame(&sim, &format!("frame_{s:06}.vtp"), true)?;
+            writer.frame(sim, &format!("frame_{s:06}.vtp"), true)?;
             writer.flush_history()?;
         }
-        if schedule.checkpoint(s, steps) {
+        if let (Some(d), true) = (writer.dump.as_mut(), schedule.frame(s, steps)) {
+            write_dump(sim, d)?;
+        }
+        // A stopped run leaves a checkpoint (when the scene keeps them) to resume from.
+        let stopped = halt.is_some() && schedule.checkpoint_every > 0 && s < steps;
+        if schedule.checkpoint(s, steps) || stopped {
             writer.flush_history()?;
             let c = sim.checkpoint(digest, &writer.history, &writer.frames);
             checkpoint::write(&opts.out.join(CHECKPOINT), &c)?;
         }
     }
     bar.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
-    writer.flush_history()?;
-    let summary = summarise(
-        scene,
-        &sim,
-        &writer,
-        wall,
-        resumed_from_step,
-        failure.as_ref(),
-    );
-    if let Some(w) = &summary.warning {
-        eprintln!("warning: {w}");
-    }
-    let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
-    atomic::write(&opts.out.join("summary.json"), json.as_bytes())?;
-    match failure {
-        Some(failure) => Err(Error::NonFinite {
-            failure,
-            saved: opts.out.join("last_good.vtp"),
-        }),
-        None => Ok(summary),
-    }
+    Ok(halt)
 }
 
 /// The summary of a run that has ended (finished or stopped by `failure`).
@@ -334,7 +461,7 @@ fn summarise(
     writer: &Writer,
     wall: f64,
     resumed_from_step: Option<u64>,
-    failure: Option<&crate::error::NonFinite>,
+    halt: Option<&Halt>,
 ) -> Summary {
     let dt = sim.dt;
     let warning = sim.bound_seen.filter(|&(b, _)| dt > b).map(|(b, t)| {
@@ -366,7 +493,8 @@ fn summarise(
         .cloned()
         .zip(last.counters.iter().copied())
         .collect();
-    let checks = crate::measure::RunChecks::of(h, warning.is_some(), failure.is_some());
+    let non_finite = matches!(halt, Some(Halt::NonFinite(_)));
+    let checks = crate::measure::RunChecks::of(h, warning.is_some(), non_finite);
     Summary {
         engine: crate::ENGINE.to_string(),
         checks,
@@ -397,11 +525,15 @@ fn summarise(
         counters,
         vtk_frames: writer.frames.len(),
         resumed_from_step,
-        stopped: failure.map(|nf| {
-            format!(
+        stopped: halt.map(|h| match h {
+            Halt::NonFinite(nf) => format!(
                 "non-finite force at step {} (t = {} ns), node {}, {}",
                 nf.step, nf.time, nf.node, nf.effect
-            )
+            ),
+            Halt::Stopped(reason) => format!(
+                "{reason} at step {} of {} (t = {} ns)",
+                sim.state.step, sim.time_step.steps, sim.state.t
+            ),
         }),
         derived: sim.derived(),
     }
