@@ -3,7 +3,7 @@
 //! integrator's (`integrate::stable`).
 
 use crate::effects::breakage::BreakState;
-use crate::effects::{crosslinks, Ctx, Effect, Setup};
+use crate::effects::{crosslinks, Ctx, Effect, Motion, Setup};
 use crate::error::Result;
 use crate::loading::{self, LoadSetup};
 use crate::network::crossovers::Crossover;
@@ -183,6 +183,7 @@ impl Model {
             mass: &self.mass,
             topo: &self.topo,
             breaks: self.breaks.as_ref(),
+            motion: None,
         }
     }
 
@@ -195,6 +196,7 @@ impl Model {
                 mass: &self.mass,
                 topo: &self.topo,
                 breaks: self.breaks.as_ref(),
+                motion: None,
             },
             &mut self.effects,
         )
@@ -227,8 +229,19 @@ impl Model {
     /// are brought up to date and bonds break as in a time step. Returns whether any effect's
     /// set of interacting pairs changed.
     pub fn forces(&mut self, x: &[Vector3<f64>], forces: &mut [Vector3<f64>]) -> bool {
+        self.forces_after(x, None, forces)
+    }
+
+    /// As [`Model::forces`] within a time step whose drift `motion` led to `x`.
+    pub fn forces_after(
+        &mut self,
+        x: &[Vector3<f64>],
+        motion: Option<Motion>,
+        forces: &mut [Vector3<f64>],
+    ) -> bool {
         forces.iter_mut().for_each(|f| *f = Vector3::zeros());
-        let (ctx, effects) = self.parts();
+        let (mut ctx, effects) = self.parts();
+        ctx.motion = motion;
         if let Some(state) = ctx.breaks {
             state.begin_evaluation();
         }

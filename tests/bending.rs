@@ -267,3 +267,33 @@ fn bending_enters_the_stable_step() {
         "a step above the bending-aware bound stayed stable"
     );
 }
+
+/// The energy balance holds with bending and breakage: angles removed by a broken bond book
+/// the energy they held (case (g) of the validation: bonds break and take their angles).
+#[test]
+fn energy_balance_with_bending_and_breakage() {
+    let residual = |fraction: f64| -> (f64, u64) {
+        let text = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("validation/cases/g_bending_breakage.toml"),
+        )
+        .unwrap()
+        .replace("[run]", &format!("[run]\ndt_fraction = {fraction}"));
+        let mut sim = simulation(&text);
+        sim.sample();
+        for _ in 0..sim.time_step.steps {
+            sim.step().unwrap();
+        }
+        let r = sim.sample();
+        (
+            r.energy_residual_zJ.abs() / r.grip_work_zJ,
+            r.broken.unwrap().0,
+        )
+    };
+    let (r1, broken) = residual(0.7);
+    let (r2, _) = residual(0.35);
+    eprintln!("bending + breakage: residual / grip work {r1:.3e} (dt 0.7 of the bound), {r2:.3e} (0.35); {broken} bonds broken");
+    assert!(broken > 20);
+    assert!(r1 < 2e-3, "{r1:e}");
+    assert!(r1 / r2 > 2.5, "{}", r1 / r2);
+}

@@ -35,7 +35,14 @@ duration = 3.0
 dt_fraction = {dt_fraction}
 "#
     )
-    .replace("SHIFT", if shift { "shift = true" } else { "" })
+    .replace(
+        "SHIFT",
+        if shift {
+            "shift = true"
+        } else {
+            "shift = false"
+        },
+    )
 }
 
 /// (|residual| / grip work, grip work) at the end of the run.
@@ -58,7 +65,7 @@ fn residual(dt_fraction: f64, shift: bool) -> (f64, f64) {
 
 #[test]
 fn grip_work_balances_the_energies_without_breakage() {
-    // Unshifted LJ (the default): the energy jumps when a pair crosses the cut-off, which no
+    // Unshifted LJ (`shift = false`): the energy jumps when a pair crosses the cut-off, which no
     // step size removes; the residual stays small (observed 7.6e-6 of the grip work).
     let (r, work) = residual(0.7, false);
     assert!(

@@ -118,6 +118,10 @@ fn check_gradient(text: &str, amp: f64, seed: u64) -> Regimes {
     let x = displaced(&m.net.x0, amp, seed);
     let mut f = vec![Vector3::zeros(); x.len()];
     m.forces(&x, &mut f);
+    // A second evaluation at the same state: bonds that broke in the first, and (under
+    // `exclude_until_separated`) broken crosslink pairs that have separated, act as they
+    // will from then on; the energy below sees the same state.
+    m.forces(&x, &mut f);
     let reg = regimes(&m, &x);
     let fmax = f.iter().map(|v| v.amax()).fold(0.0, f64::max);
     assert!(
@@ -180,24 +184,25 @@ duration = 0.1
     assert!(r.vdw_lj > 0 && r.vdw_beyond_cutoff > 0);
 }
 
-/// With breakage and the default `exclude_while_bonded` rule, the deformation breaks some
-/// short crosslinks; their pairs, sitting in the core, then act through LJ while their bonds
-/// still act through contact only.
+/// With breakage and `exclude_while_bonded`, the deformation breaks some short crosslinks;
+/// their pairs, sitting in the core, then act through LJ while their bonds still act through
+/// contact only. Under the default `exclude_until_separated` the pairs released by a break
+/// that are already past the zero-force distance act, the others wait.
 #[test]
 fn every_effect_is_minus_the_energy_gradient_after_crosslinks_break() {
-    let text = small_network(
-        5,
-        r#"[effects.bonds]
-[effects.breakage]
-[effects.contact]
-[effects.crosslinks]
-[effects.vdw]
-[run]
-duration = 0.1
-"#,
-    );
-    let r = check_gradient(&text, 0.2, 12);
-    assert!(r.bond_broken > 0, "nothing broke");
-    assert!(r.vdw_active_after_break > 0, "no pair released by a break");
-    assert!(r.bond_contact > 0 && r.vdw_core > 0 && r.vdw_beyond_cutoff > 0);
+    for rule in ["exclude_while_bonded", "exclude_until_separated"] {
+        let text = small_network(
+            5,
+            &format!(
+                "[effects.bonds]\n[effects.breakage]\n[effects.contact]\n[effects.crosslinks]\n[effects.vdw]\nbonded_pairs = \"{rule}\"\n[run]\nduration = 0.1\n"
+            ),
+        );
+        let r = check_gradient(&text, 0.2, 12);
+        assert!(r.bond_broken > 0, "{rule}: nothing broke");
+        assert!(
+            r.vdw_active_after_break > 0,
+            "{rule}: no pair released by a break"
+        );
+        assert!(r.bond_contact > 0 && r.vdw_core > 0 && r.vdw_beyond_cutoff > 0);
+    }
 }

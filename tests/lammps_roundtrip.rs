@@ -53,8 +53,18 @@ fn contact_is_refused_unless_dropped() {
     assert!(ls.scene.effects.contact.is_some());
     let (ok, warnings) = lammps::compatible_scene(&ls);
     assert!(ok.scene.effects.contact.is_none());
-    assert_eq!(warnings.len(), 1);
-    assert!(warnings[0].contains("[effects.contact] dropped"));
+    // S2 also has vdW with crosslinks and breakage: fix bond/break switches LJ on at a break.
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(warnings
+        .iter()
+        .any(|w| w.contains("[effects.contact] dropped")));
+    assert!(warnings
+        .iter()
+        .any(|w| w.contains("became \"exclude_while_bonded\"")));
+    assert_eq!(
+        ok.scene.effects.vdw.as_ref().unwrap().bonded_pairs,
+        perinet::scene::BondedPairs::ExcludeWhileBonded
+    );
 }
 
 #[test]

@@ -136,7 +136,7 @@ fn verlet_list_matches(rule: &str, breakage: bool) -> (usize, usize) {
             BondedPairs::Include => false,
             BondedPairs::ExcludeAlways => true,
             // Kept (tagged, inactive until the bond breaks) when breakage can release them.
-            BondedPairs::ExcludeWhileBonded => !breakage,
+            BondedPairs::ExcludeWhileBonded | BondedPairs::ExcludeUntilSeparated => !breakage,
         };
         let fibre = &m.net.fibre;
         let candidates: Vec<(u32, u32)> = pairs_within_brute(&x, reach)
@@ -177,4 +177,6 @@ fn verlet_list_equals_brute_force_minus_excluded_pairs() {
     assert_eq!(always, excl);
     let (tagged, _) = verlet_list_matches("exclude_while_bonded", true);
     assert_eq!(tagged, all);
+    let (until, _) = verlet_list_matches("exclude_until_separated", true);
+    assert_eq!(until, all);
 }

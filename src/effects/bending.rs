@@ -104,6 +104,8 @@ pub struct Angles {
     /// Angles with nodes on both sides of x = 0 and y = 0, with which of their nodes lie on
     /// the negative side.
     cross: [Vec<(u32, [bool; 3])>; 2],
+    /// Energy the angles removed by broken bonds held when they went (zJ).
+    removed: f64,
 }
 
 const NONE: u32 = u32::MAX;
@@ -171,6 +173,7 @@ impl Angles {
             angles,
             at,
             cross,
+            removed: 0.0,
         }
     }
 
@@ -209,9 +212,41 @@ impl Angles {
     }
 
     fn energy_of(a: &Angle, x: &[Vector3<f64>]) -> f64 {
-        let m = x[a.mid as usize];
-        let (theta, _, _) = geometry(x[a.prev as usize] - m, x[a.next as usize] - m);
+        Self::energy_at(a, x[a.prev as usize], x[a.mid as usize], x[a.next as usize])
+    }
+
+    fn energy_at(a: &Angle, prev: Vector3<f64>, mid: Vector3<f64>, next: Vector3<f64>) -> f64 {
+        let (theta, _, _) = geometry(prev - mid, next - mid);
         a.k * (theta - a.theta0) * (theta - a.theta0)
+    }
+
+    /// Angles the bonds broken by this evaluation removed (each once, and only if it was
+    /// still acting before).
+    fn removed_now(&self, fresh: &[u32], ctx: &Ctx) -> Vec<u32> {
+        let breaks = ctx.breaks.expect("bonds broke");
+        let is_fresh = |b: u32| fresh.binary_search(&b).is_ok();
+        let mut out = Vec::new();
+        for &b in fresh {
+            let (i, j) = ctx.topo.pairs[b as usize];
+            for m in [i, j] {
+                let k = self.at[m as usize];
+                if k == NONE {
+                    continue;
+                }
+                let a = &self.angles[k as usize];
+                let other = match (a.bond_prev == b, a.bond_next == b) {
+                    (true, _) => a.bond_next,
+                    (_, true) => a.bond_prev,
+                    _ => continue,
+                };
+                let before = !breaks.is_broken(other as usize) || is_fresh(other);
+                // Both bonds broke now: book the angle once, with the lower bond.
+                if before && !(is_fresh(other) && other < b) {
+                    out.push(k);
+                }
+            }
+        }
+        out
     }
 
     /// The forces angle `i` exerts (zero once removed), from the last evaluation.
@@ -275,6 +310,52 @@ impl Effect for Angles {
     /// Gershgorin share of each node: for E = K(θ − θ0)² the Hessian near θ0 is
     /// 2K ∇θ ∇θᵀ with |∇_prev θ| = 1/|a|, |∇_next θ| = 1/|b|, |∇_mid θ| ≤ 1/|a| + 1/|b|; a node's
     /// share (half its row sum, as for a spring's k) is K |∇_p θ| Σ_q |∇_q θ|.
+    /// An angle removed by a break takes its energy with it: book what it held over the step
+    /// (at the step's midpoint, see `Motion::midway`).
+    fn after_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx) {
+        let Some(breaks) = ctx.breaks else { return };
+        let fresh = breaks.fresh();
+        if fresh.is_empty() {
+            return;
+        }
+        for k in self.removed_now(&fresh, ctx) {
+            let a = &self.angles[k as usize];
+            let at = |p: u32| match &ctx.motion {
+                Some(m) => m.midway(x, p as usize),
+                None => x[p as usize],
+            };
+            self.removed += Self::energy_at(a, at(a.prev), at(a.mid), at(a.next));
+        }
+    }
+
+    fn released(&self, _ctx: &Ctx) -> f64 {
+        self.removed
+    }
+
+    fn save(&self) -> super::EffectState {
+        super::EffectState {
+            floats: vec![("removed".into(), vec![self.removed])],
+            counts: Vec::new(),
+        }
+    }
+
+    fn restore(
+        &mut self,
+        state: &super::EffectState,
+        _x: &[Vector3<f64>],
+        _ctx: &Ctx,
+    ) -> Result<()> {
+        self.removed = state
+            .float("removed")
+            .and_then(|v| v.first().copied())
+            .ok_or_else(|| {
+                crate::error::Error::Other(
+                    "the checkpoint's bending state does not match this scene".into(),
+                )
+            })?;
+        Ok(())
+    }
+
     fn add_stiffness(&self, x: &[Vector3<f64>], ctx: &Ctx, k: &mut [f64]) {
         let share = |a: &Angle| -> [f64; 3] {
             if !Self::intact(a, ctx) {

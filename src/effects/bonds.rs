@@ -16,7 +16,7 @@
 use super::breakage::BreakState;
 use super::contact::ContactLaw;
 use super::interchange::{DataSections, LammpsPart, LammpsSettings};
-use super::{Ctx, Effect, EffectSection, Sections, Setup, MIN_LEN};
+use super::{Ctx, Effect, EffectSection, Motion, Sections, Setup, MIN_LEN};
 use crate::error::{Checker, Error, Result};
 use crate::material::{Material, Micromodulus};
 use crate::network::topology::{Topology, HORIZON_TOL};
@@ -124,14 +124,32 @@ pub struct Bonds {
     cross: [Vec<(u32, f64)>; 2],
 }
 
+/// The energy a bond of stiffness k gives up when it breaks at stretch `dr`, having had
+/// stretch `dr_before` one step earlier: velocity Verlet moved the nodes over that step with
+/// the force −k dr_before at its start and none at its end, so the kinetic energy gained is
+/// the trapezoid −½ k dr_before (dr − dr_before), and the balance closes when the released
+/// energy is ½ k dr_before dr. Without a step behind it (a state set by hand), the energy the
+/// bond holds, ½ k dr².
+#[inline]
+fn released_at_break(p: &BondParam, x: &[Vector3<f64>], dr: f64, motion: Option<&Motion>) -> f64 {
+    match motion {
+        Some(m) => {
+            let before = m.before(x, p.j as usize) - m.before(x, p.i as usize);
+            0.5 * p.k * (before.norm() - p.r0) * dr
+        }
+        None => 0.5 * p.k * dr * dr,
+    }
+}
+
 /// Force on node i of bond p from node j at positions x; with `UPDATE`, a bond past its
-/// critical stretch breaks first, booking the energy it held.
+/// critical stretch breaks first, booking the energy it releases.
 #[inline(always)]
 fn bond_force<const BREAK: bool, const CONTACT: bool, const UPDATE: bool>(
     p: &BondParam,
     x: &[Vector3<f64>],
     kappa: f64,
     breaks: Option<&BreakState>,
+    motion: Option<&Motion>,
 ) -> Vector3<f64> {
     let d = x[p.j as usize] - x[p.i as usize];
     let r = d.norm();
@@ -142,7 +160,7 @@ fn bond_force<const BREAK: bool, const CONTACT: bool, const UPDATE: bool>(
         let b = p.b as usize;
         let mut broken = breaks.is_broken(b);
         if UPDATE && !broken && dr > p.dr_crit {
-            breaks.set_broken(b, 0.5 * p.k * dr * dr);
+            breaks.set_broken(b, released_at_break(p, x, dr, motion));
             broken = true;
         }
         if broken {
@@ -308,10 +326,10 @@ impl Bonds {
         let kappa = self.contact.map_or(0.0, |c| c.stiffness);
         let p = &self.params[b];
         match (breaks.is_some(), self.contact.is_some()) {
-            (false, false) => bond_force::<false, false, false>(p, x, kappa, breaks),
-            (false, true) => bond_force::<false, true, false>(p, x, kappa, breaks),
-            (true, false) => bond_force::<true, false, false>(p, x, kappa, breaks),
-            (true, true) => bond_force::<true, true, false>(p, x, kappa, breaks),
+            (false, false) => bond_force::<false, false, false>(p, x, kappa, breaks, None),
+            (false, true) => bond_force::<false, true, false>(p, x, kappa, breaks, None),
+            (true, false) => bond_force::<true, false, false>(p, x, kappa, breaks, None),
+            (true, true) => bond_force::<true, true, false>(p, x, kappa, breaks, None),
         }
     }
 
@@ -319,6 +337,7 @@ impl Bonds {
         &mut self,
         x: &[Vector3<f64>],
         breaks: Option<&BreakState>,
+        motion: Option<&Motion>,
         forces: &mut [Vector3<f64>],
     ) {
         let kappa = self.contact.map_or(0.0, |c| c.stiffness);
@@ -329,7 +348,7 @@ impl Bonds {
             .for_each(|(c, fc)| {
                 let base = c * NODE_CHUNK;
                 for p in &local[local_off[c] as usize..local_off[c + 1] as usize] {
-                    let f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, breaks);
+                    let f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, breaks, motion);
                     fc[p.i as usize - base] += f;
                     fc[p.j as usize - base] -= f;
                 }
@@ -339,7 +358,9 @@ impl Bonds {
             .par_iter_mut()
             .with_min_len(MIN_LEN)
             .zip(remote.par_iter())
-            .for_each(|(f, p)| *f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, breaks));
+            .for_each(|(f, p)| {
+                *f = bond_force::<BREAK, CONTACT, true>(p, x, kappa, breaks, motion)
+            });
         let (adj_off, adj, rf) = (&self.adj_off, &self.adj, &self.remote_force);
         forces
             .par_iter_mut()
@@ -416,12 +437,12 @@ impl Effect for Bonds {
     }
 
     fn add_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]) {
-        let breaks = ctx.breaks;
+        let (breaks, motion) = (ctx.breaks, ctx.motion.as_ref());
         match (breaks.is_some(), self.contact.is_some()) {
-            (false, false) => self.kernel::<false, false>(x, breaks, forces),
-            (false, true) => self.kernel::<false, true>(x, breaks, forces),
-            (true, false) => self.kernel::<true, false>(x, breaks, forces),
-            (true, true) => self.kernel::<true, true>(x, breaks, forces),
+            (false, false) => self.kernel::<false, false>(x, breaks, motion, forces),
+            (false, true) => self.kernel::<false, true>(x, breaks, motion, forces),
+            (true, false) => self.kernel::<true, false>(x, breaks, motion, forces),
+            (true, true) => self.kernel::<true, true>(x, breaks, motion, forces),
         }
         if let Some(state) = breaks {
             state.sort_fresh();

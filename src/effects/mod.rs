@@ -35,7 +35,8 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// What the model lends every effect: the reference network, node volumes and masses, the
-/// shared bond table and, with breakage, its break state.
+/// shared bond table and, with breakage, its break state; during a time step also how the
+/// nodes got to where they are.
 #[derive(Clone, Copy)]
 pub struct Ctx<'a> {
     pub net: &'a Network,
@@ -43,6 +44,34 @@ pub struct Ctx<'a> {
     pub mass: &'a [f64],
     pub topo: &'a Topology,
     pub breaks: Option<&'a BreakState>,
+    pub motion: Option<Motion<'a>>,
+}
+
+/// The drift of the velocity-Verlet step that led to the positions being evaluated:
+/// x(n) = x(n−1) + dt v(n−½), so x(n−1) = x − dt v. Effects that book energy at an
+/// irreversible event use it to know the state before the step.
+#[derive(Clone, Copy)]
+pub struct Motion<'a> {
+    /// Half-step velocities v(n−½) (nm/ns).
+    pub velocity: &'a [Vector3<f64>],
+    /// Time step (ns).
+    pub dt: f64,
+}
+
+impl Motion<'_> {
+    /// Position of node p before the step.
+    #[inline]
+    pub fn before(&self, x: &[Vector3<f64>], p: usize) -> Vector3<f64> {
+        x[p] - self.velocity[p] * self.dt
+    }
+
+    /// Position of node p halfway through the step. A term that switches on (or off) at an
+    /// evaluation has had half a kick of its force by then, so the energy it brings (or
+    /// takes) with it over the step is, to second order in dt, its energy here.
+    #[inline]
+    pub fn midway(&self, x: &[Vector3<f64>], p: usize) -> Vector3<f64> {
+        x[p] - self.velocity[p] * (0.5 * self.dt)
+    }
 }
 
 /// What an effect's setup may read besides the [`Ctx`].
@@ -188,6 +217,12 @@ pub trait EffectSection {
     fn lammps_unsupported(&self) -> Option<&'static str> {
         None
     }
+
+    /// Changes the section to what a LAMMPS deck can carry, saying what changed (None when
+    /// nothing needs to).
+    fn make_lammps_compatible(&mut self) -> Option<String> {
+        None
+    }
 }
 
 /// Declares the `[effects]` table: one optional section per line, in the order the effects
@@ -227,6 +262,15 @@ macro_rules! register {
                     $(stringify!($name) => { self.$name = None; true })*
                     _ => false,
                 }
+            }
+
+            /// Changes every declared section to what a LAMMPS deck can carry; what changed.
+            pub fn make_lammps_compatible(&mut self) -> Vec<String> {
+                let mut out = Vec::new();
+                $(if let Some(w) = self.$name.as_mut().and_then(|s| s.make_lammps_compatible()) {
+                    out.push(w);
+                })*
+                out
             }
 
             /// Declared sections a LAMMPS deck cannot carry, with the reason.

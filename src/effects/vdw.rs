@@ -31,6 +31,10 @@ pub enum BondedPairs {
     /// No LJ between nodes joined by a crosslink bond while the bond holds; LJ acts once it
     /// breaks (what LAMMPS `special_bonds lj 0` with `fix bond/break` does).
     ExcludeWhileBonded,
+    /// As `exclude_while_bonded`, but after the bond breaks LJ stays off until the pair has
+    /// first separated to the LJ zero-force distance: a pair the generator left overlapping
+    /// gets no kick from the repulsive core when its crosslink breaks; from then on LJ acts.
+    ExcludeUntilSeparated,
     /// No LJ between nodes that were ever joined by a crosslink bond.
     ExcludeAlways,
     /// LJ between every pair of nodes of different fibres, bonded or not (the paper's words).
@@ -63,8 +67,9 @@ pub struct VdwSection {
     /// Below this distance (nm) the LJ force is held at its value there (0 = raw LJ).
     #[serde(default = "d_core")]
     pub core_radius: f64,
-    /// Shift the energy to zero at the cut-off.
-    #[serde(default)]
+    /// Shift the energy to zero at the cut-off (forces are unchanged; without the shift a
+    /// pair crossing the cut-off changes the energy by w(cutoff) V², which no force did).
+    #[serde(default = "d_true")]
     pub shift: bool,
     #[serde(default = "d_bonded_pairs")]
     pub bonded_pairs: BondedPairs,
@@ -85,8 +90,11 @@ fn d_skin() -> f64 {
 fn d_core() -> f64 {
     1.0
 }
+fn d_true() -> bool {
+    true
+}
 fn d_bonded_pairs() -> BondedPairs {
-    BondedPairs::ExcludeWhileBonded
+    BondedPairs::ExcludeUntilSeparated
 }
 
 impl Default for VdwSection {
@@ -136,10 +144,24 @@ impl EffectSection for VdwSection {
         Ok(())
     }
 
+    /// `fix bond/break` turns LJ on for a crosslinked pair as soon as its bond breaks.
+    fn make_lammps_compatible(&mut self) -> Option<String> {
+        (self.bonded_pairs == BondedPairs::ExcludeUntilSeparated).then(|| {
+            self.bonded_pairs = BondedPairs::ExcludeWhileBonded;
+            "effects.vdw.bonded_pairs = \"exclude_until_separated\" became \"exclude_while_bonded\": \
+             fix bond/break turns LJ on for a pair as soon as its bond breaks; the export and its \
+             scene.toml do that"
+                .into()
+        })
+    }
+
     fn build(&self, setup: &Setup) -> Result<Option<Box<dyn Effect>>> {
         let ctx = &setup.ctx;
         let mut v = Vdw::new(self.law(), self.skin, self.bonded_pairs, &ctx.net.x0);
         v.section = self.clone();
+        if self.bonded_pairs == BondedPairs::ExcludeUntilSeparated {
+            v.separated = vec![false; ctx.topo.len()];
+        }
         // The dimensionless strength: adhesion energy per length of two straight touching
         // fibres over the fracture energy per length ½ E A s_c².
         let mat = setup.material;
@@ -175,6 +197,10 @@ pub struct Vdw {
     x_build: Vec<Vector3<f64>>,
     /// Tagged pairs are present (the kernel must look at bond state).
     any_tag: bool,
+    /// With `exclude_until_separated`: per bond, whether its broken pair has separated (LJ
+    /// on), and the broken crosslinks still waiting to.
+    separated: Vec<bool>,
+    pending: Vec<u32>,
     /// Pairs (i on the negative side, j on the positive side, tag) across x = 0 and y = 0.
     cross: [Vec<(u32, u32, u32)>; 2],
     pub rebuilds: u64,
@@ -198,6 +224,8 @@ impl Vdw {
             tag: Vec::new(),
             x_build: Vec::new(),
             any_tag: false,
+            separated: Vec::new(),
+            pending: Vec::new(),
             cross: [Vec::new(), Vec::new()],
             rebuilds: 0,
             switched_on: 0.0,
@@ -254,7 +282,9 @@ impl Vdw {
             match (bond, self.rule) {
                 (None, _) | (Some(_), BondedPairs::Include) => Some(UNTAGGED),
                 (Some(_), BondedPairs::ExcludeAlways) => None,
-                (Some(b), BondedPairs::ExcludeWhileBonded) => tags.then_some(b as u32),
+                (Some(b), BondedPairs::ExcludeWhileBonded | BondedPairs::ExcludeUntilSeparated) => {
+                    tags.then_some(b as u32)
+                }
             }
         });
         self.off.clear();
@@ -288,9 +318,46 @@ impl Vdw {
         self.rebuilds += 1;
     }
 
+    /// Whether a listed pair with this tag acts.
     #[inline(always)]
-    fn active(tag: u32, broken: Option<&BreakState>) -> bool {
-        tag == UNTAGGED || broken.is_some_and(|state| state.is_broken(tag as usize))
+    fn active(&self, tag: u32, broken: Option<&BreakState>) -> bool {
+        tag == UNTAGGED
+            || match self.rule {
+                BondedPairs::ExcludeUntilSeparated => self.separated[tag as usize],
+                _ => broken.is_some_and(|state| state.is_broken(tag as usize)),
+            }
+    }
+
+    /// LJ energy of the pair of bond b over the step in which its force switched on: at the
+    /// step's midpoint (see `Motion::midway`), else where it is.
+    fn pair_energy_over_step(&self, x: &[Vector3<f64>], ctx: &Ctx, b: u32) -> f64 {
+        let (i, j) = ctx.topo.pairs[b as usize];
+        let (i, j) = (i as usize, j as usize);
+        let r = match &ctx.motion {
+            Some(m) => (m.midway(x, j) - m.midway(x, i)).norm(),
+            None => (x[j] - x[i]).norm(),
+        };
+        self.law.energy(r) * ctx.volume[i] * ctx.volume[j]
+    }
+
+    /// Switches LJ on for the broken crosslinks whose pairs have reached the zero-force
+    /// distance (where the force is zero: no kick), booking the energy they bring.
+    fn switch_separated(&mut self, x: &[Vector3<f64>], ctx: &Ctx) {
+        let r0 = self.law.zero_force_distance();
+        let mut k = 0;
+        while k < self.pending.len() {
+            let b = self.pending[k];
+            let (i, j) = ctx.topo.pairs[b as usize];
+            let (i, j) = (i as usize, j as usize);
+            let r = (x[j] - x[i]).norm();
+            if r >= r0 {
+                self.separated[b as usize] = true;
+                self.switched_on -= self.law.energy(r) * ctx.volume[i] * ctx.volume[j];
+                self.pending.swap_remove(k);
+            } else {
+                k += 1;
+            }
+        }
     }
 
     /// Force on i from j (pN).
@@ -318,7 +385,7 @@ impl Vdw {
             .for_each(|(i, fi)| {
                 let mut acc = Vector3::zeros();
                 for e in self.off[i] as usize..self.off[i + 1] as usize {
-                    if TAGGED && !Self::active(self.tag[e], ctx.breaks) {
+                    if TAGGED && !self.active(self.tag[e], ctx.breaks) {
                         continue;
                     }
                     acc += self.pair_force(x, ctx.volume, i, self.nbr[e] as usize);
@@ -410,23 +477,31 @@ impl Effect for Vdw {
         }
     }
 
-    /// A crosslink that broke under `exclude_while_bonded` hands its node pair to the LJ law:
-    /// the pair's LJ energy appears at that moment (large and positive if the nodes sit in the
-    /// capped core), so it is booked against the energy the break released.
+    /// A crosslink that broke hands its node pair to the LJ law: at once under
+    /// `exclude_while_bonded` (the pair's LJ energy appears at that moment, large and positive
+    /// if the nodes sit in the capped core), or once the pair has separated to the zero-force
+    /// distance under `exclude_until_separated`. Either way the energy the pair brings is
+    /// booked against the energy the break released.
     fn after_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx) {
         let Some(state) = ctx.breaks else { return };
-        if self.rule != BondedPairs::ExcludeWhileBonded {
-            return;
-        }
-        for b in state.fresh() {
-            let b = b as usize;
-            if ctx.topo.kind[b] != BondKind::Crosslink {
-                continue;
+        match self.rule {
+            BondedPairs::ExcludeWhileBonded => {
+                for b in state.fresh() {
+                    if ctx.topo.kind[b as usize] == BondKind::Crosslink {
+                        self.switched_on -= self.pair_energy_over_step(x, ctx, b);
+                    }
+                }
             }
-            let (i, j) = ctx.topo.pairs[b];
-            let (i, j) = (i as usize, j as usize);
-            let r = (x[j] - x[i]).norm();
-            self.switched_on -= self.law.energy(r) * ctx.volume[i] * ctx.volume[j];
+            BondedPairs::ExcludeUntilSeparated => {
+                let fresh = state.fresh();
+                self.pending.extend(
+                    fresh
+                        .iter()
+                        .filter(|&&b| ctx.topo.kind[b as usize] == BondKind::Crosslink),
+                );
+                self.switch_separated(x, ctx);
+            }
+            _ => {}
         }
     }
 
@@ -451,7 +526,7 @@ impl Effect for Vdw {
         0.5 * super::det_sum(x.len(), |i| {
             let mut e = 0.0;
             for k in self.off[i] as usize..self.off[i + 1] as usize {
-                if !Self::active(self.tag[k], ctx.breaks) {
+                if !self.active(self.tag[k], ctx.breaks) {
                     continue;
                 }
                 let j = self.nbr[k] as usize;
@@ -468,7 +543,7 @@ impl Effect for Vdw {
     fn cut_force(&self, x: &[Vector3<f64>], ctx: &Ctx, plane: usize) -> Vector3<f64> {
         let mut f = Vector3::zeros();
         for &(i, j, t) in &self.cross[plane] {
-            if Self::active(t, ctx.breaks) {
+            if self.active(t, ctx.breaks) {
                 f += self.pair_force(x, ctx.volume, i as usize, j as usize);
             }
         }
@@ -503,7 +578,17 @@ impl Effect for Vdw {
                 ),
                 ("switched_on".into(), vec![self.switched_on]),
             ],
-            counts: vec![("rebuilds".into(), vec![self.rebuilds])],
+            counts: vec![
+                ("rebuilds".into(), vec![self.rebuilds]),
+                (
+                    "separated".into(),
+                    self.separated.iter().map(|&s| s as u64).collect(),
+                ),
+                (
+                    "pending".into(),
+                    self.pending.iter().map(|&b| b as u64).collect(),
+                ),
+            ],
         }
     }
 
@@ -532,6 +617,18 @@ impl Effect for Vdw {
             .float("switched_on")
             .and_then(|c| c.first().copied())
             .ok_or_else(bad)?;
+        self.separated = state
+            .count("separated")
+            .ok_or_else(bad)?
+            .iter()
+            .map(|&s| s != 0)
+            .collect();
+        self.pending = state
+            .count("pending")
+            .ok_or_else(bad)?
+            .iter()
+            .map(|&b| b as u32)
+            .collect();
         Ok(())
     }
 

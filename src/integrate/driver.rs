@@ -67,6 +67,9 @@ pub struct Summary {
     pub vtk_frames: usize,
     /// Step of the checkpoint this run continued from, if it resumed.
     pub resumed_from_step: Option<u64>,
+    /// What the relaxation before loading did (`[relax]`); its history is `relax.csv`.
+    #[serde(default)]
+    pub relax: Option<super::relax::RelaxSummary>,
     pub stopped: Option<String>,
     pub derived: Derived,
 }
@@ -365,6 +368,11 @@ fn run_in_pool(
             writer.frames = c.frames;
         }
         None => {
+            if let Some(r) = &scene.relax {
+                let (done, csv) = super::relax::relax(&mut sim, r);
+                atomic::write(&opts.out.join("relax.csv"), csv.as_bytes())?;
+                sim.relaxed = Some(done);
+            }
             let first = sim.sample();
             halt = observer(&sim).break_value().map(Halt::Stopped);
             writer.history.rows.push(first);
@@ -494,7 +502,13 @@ fn summarise(
         .zip(last.counters.iter().copied())
         .collect();
     let non_finite = matches!(halt, Some(Halt::NonFinite(_)));
-    let checks = crate::measure::RunChecks::of(h, warning.is_some(), non_finite);
+    let mut checks = crate::measure::RunChecks::of(h, warning.is_some(), non_finite);
+    if let Some(r) = sim.relaxed.as_ref().filter(|r| !r.converged) {
+        checks.fail(format!(
+            "the relaxation did not converge in {} steps (largest force {:.3e} pN)",
+            r.steps, r.max_force_pN
+        ));
+    }
     Summary {
         engine: crate::ENGINE.to_string(),
         checks,
@@ -525,6 +539,7 @@ fn summarise(
         counters,
         vtk_frames: writer.frames.len(),
         resumed_from_step,
+        relax: sim.relaxed.clone(),
         stopped: halt.map(|h| match h {
             Halt::NonFinite(nf) => format!(
                 "non-finite force at step {} (t = {} ns), node {}, {}",

@@ -4,6 +4,7 @@
 //! run loop that writes files in [`driver`].
 
 pub mod driver;
+pub mod relax;
 pub mod stable;
 
 use crate::error::{Error, NonFinite, Result};
@@ -38,6 +39,8 @@ pub struct Simulation {
     /// Lowest stable-step bound met when an effect's pairs changed (vdW contact that forms
     /// during a run can be stiffer than anything at the reference state), and when.
     pub bound_seen: Option<(f64, f64)>,
+    /// What the relaxation before loading did, if there was one.
+    pub relaxed: Option<relax::RelaxSummary>,
 }
 
 impl Simulation {
@@ -72,8 +75,9 @@ impl Simulation {
             grip_work: Trapezoid::default(),
             e0: None,
             bound_seen: None,
+            relaxed: None,
         };
-        sim.compute_forces();
+        sim.compute_forces(false);
         sim.measure_step();
         sim
     }
@@ -84,9 +88,14 @@ impl Simulation {
         self.model.derived(s.bound, s.dt, s.steps)
     }
 
-    fn compute_forces(&mut self) {
+    /// Forces at the current positions; `stepped` when a drift of this step led there.
+    fn compute_forces(&mut self, stepped: bool) {
         let (model, state) = (&mut self.model, &mut self.state);
-        if model.forces(&state.x, &mut state.f) {
+        let motion = stepped.then_some(crate::effects::Motion {
+            velocity: &state.v,
+            dt: self.dt,
+        });
+        if model.forces_after(&state.x, motion, &mut state.f) {
             if let Some((b, _)) = stable::bound_at(model, &state.x) {
                 if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
                     self.bound_seen = Some((b, state.t));
@@ -108,23 +117,72 @@ impl Simulation {
         }
     }
 
+    /// Per-component inverse mass (zero on prescribed components).
+    pub(crate) fn inv_mass(&self) -> &[Vector3<f64>] {
+        &self.inv_mass
+    }
+
+    /// One velocity-Verlet step of `dt` without measuring (relaxation).
+    pub(crate) fn verlet(&mut self, dt: f64) {
+        let saved = self.dt;
+        self.dt = dt;
+        self.drift();
+        self.compute_forces(true);
+        self.kick();
+        self.dt = saved;
+    }
+
+    /// Makes the current positions the start of the loading: the scene's initial velocities,
+    /// t = 0, fresh integrals and energy reference.
+    pub(crate) fn start_loading(&mut self) {
+        self.state.v = self.model.load.velocity.clone();
+        self.state.t = 0.0;
+        self.state.step = 0;
+        self.compute_forces(false);
+        if let Some((b, _)) = stable::bound_at(&self.model, &self.state.x) {
+            if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
+                self.bound_seen = Some((b, 0.0));
+            }
+        }
+        self.work = Trapezoid::default();
+        self.grip_work = Trapezoid::default();
+        self.e0 = None;
+        self.measure_step();
+    }
+
+    /// First half kick and drift of a velocity-Verlet step.
+    fn drift(&mut self) {
+        let dt = self.dt;
+        let State { x, v, f, .. } = &mut self.state;
+        let inv = &self.inv_mass;
+        x.par_iter_mut()
+            .zip(v.par_iter_mut())
+            .zip(f.par_iter())
+            .zip(inv.par_iter())
+            .with_min_len(crate::effects::MIN_LEN)
+            .for_each(|(((x, v), f), w)| {
+                *v += f.component_mul(w) * (0.5 * dt);
+                *x += *v * dt;
+            });
+    }
+
+    /// Second half kick.
+    fn kick(&mut self) {
+        let dt = self.dt;
+        let State { v, f, .. } = &mut self.state;
+        let inv = &self.inv_mass;
+        v.par_iter_mut()
+            .zip(f.par_iter())
+            .zip(inv.par_iter())
+            .with_min_len(crate::effects::MIN_LEN)
+            .for_each(|((v, f), w)| *v += f.component_mul(w) * (0.5 * dt));
+    }
+
     /// One velocity-Verlet step.
     pub fn step(&mut self) -> std::result::Result<(), NonFinite> {
         let dt = self.dt;
-        {
-            let State { x, v, f, .. } = &mut self.state;
-            let inv = &self.inv_mass;
-            x.par_iter_mut()
-                .zip(v.par_iter_mut())
-                .zip(f.par_iter())
-                .zip(inv.par_iter())
-                .with_min_len(crate::effects::MIN_LEN)
-                .for_each(|(((x, v), f), w)| {
-                    *v += f.component_mul(w) * (0.5 * dt);
-                    *x += *v * dt;
-                });
-        }
-        self.compute_forces();
+        self.drift();
+        self.compute_forces(true);
         if let Some(node) = self.first_non_finite() {
             return Err(NonFinite {
                 step: self.state.step + 1,
@@ -133,15 +191,7 @@ impl Simulation {
                 effect: self.blame(node),
             });
         }
-        {
-            let State { v, f, .. } = &mut self.state;
-            let inv = &self.inv_mass;
-            v.par_iter_mut()
-                .zip(f.par_iter())
-                .zip(inv.par_iter())
-                .with_min_len(crate::effects::MIN_LEN)
-                .for_each(|((v, f), w)| *v += f.component_mul(w) * (0.5 * dt));
-        }
+        self.kick();
         self.state.step += 1;
         self.state.t = self.state.step as f64 * dt;
         self.measure_step();
@@ -246,6 +296,7 @@ impl Simulation {
             grip_work: self.grip_work.parts(),
             e0: self.e0,
             bound_seen: self.bound_seen,
+            relax: self.relaxed.clone(),
             broken,
             released,
             effects: m
@@ -289,6 +340,7 @@ impl Simulation {
         self.grip_work = Trapezoid::from_parts(c.grip_work);
         self.e0 = c.e0;
         self.bound_seen = c.bound_seen;
+        self.relaxed = c.relax.clone();
         if let Some(state) = self.model.breaks.as_ref() {
             state.restore(&c.broken, &c.released);
         }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Bumped when the layout changes.
-pub const FORMAT: u32 = 2;
+pub const FORMAT: u32 = 3;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Checkpoint {
@@ -30,6 +30,8 @@ pub struct Checkpoint {
     pub released: Vec<f64>,
     /// Each effect's state, by effect name.
     pub effects: Vec<(String, EffectState)>,
+    /// What the relaxation before loading did, if the scene has one.
+    pub relax: Option<crate::integrate::relax::RelaxSummary>,
     /// The history rows and VTK frames written so far.
     pub history: History,
     pub frames: Vec<(f64, std::path::PathBuf)>,

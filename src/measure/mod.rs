@@ -89,6 +89,12 @@ pub struct RunChecks {
 }
 
 impl RunChecks {
+    /// Records one more failed check.
+    pub fn fail(&mut self, why: String) {
+        self.failed.push(why);
+        self.valid = false;
+    }
+
     /// The checks of a finished (or stopped) run from its history.
     pub fn of(h: &History, step_above_bound: bool, non_finite: bool) -> Self {
         let max_abs = |f: &dyn Fn(&HistoryRow) -> f64| {

@@ -33,6 +33,9 @@ pub struct Scene {
     pub effects: Sections,
     #[serde(default)]
     pub loading: Loading,
+    /// Relaxation before loading; absent, none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relax: Option<crate::integrate::relax::Relax>,
     #[serde(default)]
     pub run: Run,
     #[serde(default)]

@@ -17,6 +17,9 @@ pub(super) fn validate(s: &Scene, path: &Path) -> Result<()> {
     }
     s.effects.validate(&c)?;
     s.loading.validate(&c)?;
+    if let Some(r) = &s.relax {
+        r.validate(&c)?;
+    }
     validate_run(&c, &s.run)?;
     validate_output(&c, &s.output, s.run.duration)
 }

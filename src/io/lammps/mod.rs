@@ -112,6 +112,7 @@ impl Export {
 pub fn compatible_scene(scene: &LoadedScene) -> (LoadedScene, Vec<String>) {
     let mut out = scene.clone();
     let mut warnings = Vec::new();
+    warnings.extend(out.scene.effects.make_lammps_compatible());
     for (name, why) in scene.effects.lammps_unsupported() {
         out.scene.effects.drop_section(name);
         warnings.push(format!(
