@@ -72,6 +72,15 @@ pub struct Model {
     pub load: LoadSetup,
     /// Whether the scene declares crosslinks (so crossovers were looked for).
     crosslinks: bool,
+    /// Seconds spent in each effect's list upkeep (`update`) and forces, in effect order.
+    pub clocks: Vec<EffectClock>,
+}
+
+/// Where an effect's time went (s).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct EffectClock {
+    pub upkeep_s: f64,
+    pub forces_s: f64,
 }
 
 /// The network a scene describes, checked against the horizon.
@@ -157,6 +166,7 @@ impl Model {
             effects: Vec::new(),
             load,
             crosslinks: s.effects.crosslinks.is_some(),
+            clocks: Vec::new(),
         };
         let setup = Setup {
             path: &scene.path,
@@ -166,6 +176,7 @@ impl Model {
             ctx: model.ctx(),
         };
         let effects = s.effects.build(&setup)?;
+        model.clocks = vec![EffectClock::default(); effects.len()];
         model.effects = effects;
         let x0 = model.net.x0.clone();
         let (ctx, effects) = model.parts();
@@ -239,21 +250,32 @@ impl Model {
         motion: Option<Motion>,
         forces: &mut [Vector3<f64>],
     ) -> bool {
+        use std::time::Instant;
         forces.iter_mut().for_each(|f| *f = Vector3::zeros());
-        let (mut ctx, effects) = self.parts();
-        ctx.motion = motion;
+        let clocks = &mut self.clocks;
+        let ctx = Ctx {
+            net: &self.net,
+            volume: &self.volume,
+            mass: &self.mass,
+            topo: &self.topo,
+            breaks: self.breaks.as_ref(),
+            motion,
+        };
+        let effects = &mut self.effects;
         if let Some(state) = ctx.breaks {
             state.begin_evaluation();
         }
         let mut changed = false;
-        for e in effects.iter_mut() {
+        for (e, c) in effects.iter_mut().zip(clocks.iter_mut()) {
+            let t = Instant::now();
             changed |= e.update(x, &ctx);
+            c.upkeep_s += t.elapsed().as_secs_f64();
         }
-        for e in effects.iter_mut() {
+        for (e, c) in effects.iter_mut().zip(clocks.iter_mut()) {
+            let t = Instant::now();
             e.add_forces(x, &ctx, forces);
-        }
-        for e in effects.iter_mut() {
             e.after_forces(x, &ctx);
+            c.forces_s += t.elapsed().as_secs_f64();
         }
         changed
     }

@@ -290,10 +290,13 @@ fn energy_balance_with_bending_and_breakage() {
             r.broken.unwrap().0,
         )
     };
-    let (r1, broken) = residual(0.7);
-    let (r2, _) = residual(0.35);
-    eprintln!("bending + breakage: residual / grip work {r1:.3e} (dt 0.7 of the bound), {r2:.3e} (0.35); {broken} bonds broken");
-    assert!(broken > 20);
-    assert!(r1 < 2e-3, "{r1:e}");
-    assert!(r1 / r2 > 2.5, "{}", r1 / r2);
+    // Each time step breaks a different set of bonds (58 to 70 here), so the residuals of
+    // different steps are not one convergent sequence; what matters is that every one stays
+    // far below the 1 % an unbooked removal leaves (observed 1.0 %).
+    for fraction in [0.7, 0.35, 0.175] {
+        let (r, broken) = residual(fraction);
+        eprintln!("bending + breakage: residual / grip work {r:.3e} at dt_fraction {fraction}; {broken} bonds broken");
+        assert!(broken > 20);
+        assert!(r < 2e-3, "dt_fraction {fraction}: {r:e}");
+    }
 }

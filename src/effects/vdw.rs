@@ -16,7 +16,6 @@ use super::interchange::{LammpsPart, LammpsSettings};
 use super::lj::LjLaw;
 use super::{Ctx, Effect, EffectSection, EffectState, Sections, Setup, MIN_LEN};
 use crate::error::{Checker, Result};
-use crate::neighbours::PointIndex;
 use crate::network::topology::{BondKind, Topology};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -162,6 +161,10 @@ impl EffectSection for VdwSection {
         if self.bonded_pairs == BondedPairs::ExcludeUntilSeparated {
             v.separated = vec![false; ctx.topo.len()];
         }
+        let v0 = ctx.volume.first().copied().unwrap_or(0.0);
+        if ctx.volume.iter().all(|&v| v == v0) {
+            v.vv = Some(v0 * v0);
+        }
         // The dimensionless strength: adhesion energy per length of two straight touching
         // fibres over the fracture energy per length ½ E A s_c².
         let mat = setup.material;
@@ -183,6 +186,44 @@ impl EffectSection for VdwSection {
 /// No bond tags this pair.
 const UNTAGGED: u32 = u32::MAX;
 
+/// Each node's crosslink bonds (partner, bond), CSR: the pairs the bonded-pair rule applies
+/// to, found without scanning every bond of a node.
+#[derive(Debug, Clone, Default)]
+struct Crosslinked {
+    off: Vec<u32>,
+    list: Vec<(u32, u32)>,
+}
+
+impl Crosslinked {
+    fn of(topo: &Topology, nodes: usize) -> Self {
+        let mut off = vec![0u32; nodes + 1];
+        let mut list = Vec::new();
+        for p in 0..nodes.min(topo.nodes()) {
+            for b in topo.incident(p) {
+                if topo.kind[b] == BondKind::Crosslink {
+                    let (i, j) = topo.pairs[b];
+                    let q = if i as usize == p { j } else { i };
+                    list.push((q, b as u32));
+                }
+            }
+            off[p + 1] = list.len() as u32;
+        }
+        for p in topo.nodes()..nodes {
+            off[p + 1] = list.len() as u32;
+        }
+        Crosslinked { off, list }
+    }
+
+    /// The crosslink bond joining i and j, if any.
+    #[inline]
+    fn bond(&self, i: usize, j: u32) -> Option<u32> {
+        self.list[self.off[i] as usize..self.off[i + 1] as usize]
+            .iter()
+            .find(|e| e.0 == j)
+            .map(|e| e.1)
+    }
+}
+
 pub struct Vdw {
     pub law: LjLaw,
     pub skin: f64,
@@ -191,12 +232,18 @@ pub struct Vdw {
     section: VdwSection,
     /// Side of each node of the cut planes x = 0 and y = 0 (by reference position).
     side: Vec<[bool; 2]>,
+    /// The list, CSR: the pairs that always act (`off`, `nbr`), and those tagged with the
+    /// crosslink bond that decides whether they act (`toff`, `tnbr`, `ttag`). Kept apart so
+    /// that the kernel's main loop has no branch.
     off: Vec<u32>,
     nbr: Vec<u32>,
-    tag: Vec<u32>,
+    toff: Vec<u32>,
+    tnbr: Vec<u32>,
+    ttag: Vec<u32>,
     x_build: Vec<Vector3<f64>>,
-    /// Tagged pairs are present (the kernel must look at bond state).
-    any_tag: bool,
+    /// V_p V_q when every node has the same volume (the kernel then reads no volumes).
+    vv: Option<f64>,
+    crosslinked: Crosslinked,
     /// With `exclude_until_separated`: per bond, whether its broken pair has separated (LJ
     /// on), and the broken crosslinks still waiting to.
     separated: Vec<bool>,
@@ -221,9 +268,12 @@ impl Vdw {
             side: x0.iter().map(|p| [p.x < 0.0, p.y < 0.0]).collect(),
             off: Vec::new(),
             nbr: Vec::new(),
-            tag: Vec::new(),
+            toff: Vec::new(),
+            tnbr: Vec::new(),
+            ttag: Vec::new(),
             x_build: Vec::new(),
-            any_tag: false,
+            vv: None,
+            crosslinked: Crosslinked::default(),
             separated: Vec::new(),
             pending: Vec::new(),
             cross: [Vec::new(), Vec::new()],
@@ -235,19 +285,29 @@ impl Vdw {
 
     /// Number of (ordered) pairs in the list.
     pub fn list_len(&self) -> usize {
-        self.nbr.len()
+        self.nbr.len() + self.tnbr.len()
     }
 
-    /// The neighbour list as unordered pairs i < j (for tests and export).
+    /// Node i's listed partners j with their tags (untagged first).
+    fn row(&self, i: usize) -> impl Iterator<Item = (usize, u32)> + '_ {
+        let plain = self.nbr[self.off[i] as usize..self.off[i + 1] as usize]
+            .iter()
+            .map(|&j| (j as usize, UNTAGGED));
+        let tagged = (self.toff[i] as usize..self.toff[i + 1] as usize)
+            .map(|e| (self.tnbr[e] as usize, self.ttag[e]));
+        plain.chain(tagged)
+    }
+
+    /// The neighbour list as unordered pairs i < j, sorted (for tests and export).
     pub fn pairs(&self) -> Vec<(u32, u32)> {
-        let mut out = Vec::new();
-        for i in 0..self.off.len().saturating_sub(1) {
-            for e in self.off[i] as usize..self.off[i + 1] as usize {
-                if self.nbr[e] as usize > i {
-                    out.push((i as u32, self.nbr[e]));
-                }
-            }
-        }
+        let mut out: Vec<(u32, u32)> = (0..self.off.len().saturating_sub(1))
+            .flat_map(|i| {
+                self.row(i)
+                    .filter(move |&(j, _)| j > i)
+                    .map(move |(j, _)| (i as u32, j as u32))
+            })
+            .collect();
+        out.sort_unstable();
         out
     }
 
@@ -260,13 +320,23 @@ impl Vdw {
             return true;
         }
         let (d1, d2) = x
-            .par_iter()
-            .with_min_len(MIN_LEN)
-            .zip(self.x_build.par_iter())
-            .fold(
-                || (0.0, 0.0),
-                |t, (a, b)| top_two(t, ((a - b).norm_squared(), 0.0)),
-            )
+            .par_chunks(4096)
+            .zip(self.x_build.par_chunks(4096))
+            .map(|(a, b)| {
+                let (mut d1, mut d2) = (0.0f64, 0.0f64);
+                for (p, q) in a.iter().zip(b) {
+                    let d = (p - q).norm_squared();
+                    if d > d2 {
+                        if d > d1 {
+                            d2 = d1;
+                            d1 = d;
+                        } else {
+                            d2 = d;
+                        }
+                    }
+                }
+                (d1, d2)
+            })
             .reduce(|| (0.0, 0.0), top_two);
         d1.sqrt() + d2.sqrt() > self.skin
     }
@@ -275,50 +345,67 @@ impl Vdw {
     /// cutoff + skin, with the scene's rule for crosslinked pairs.
     pub fn rebuild(&mut self, x: &[Vector3<f64>], fibre: &[u32], topo: &Topology, tags: bool) {
         let reach = self.law.cutoff + self.skin;
-        let lists = candidate_lists(x, fibre, reach, |i, j| {
-            let bond = topo
-                .between(i, j as usize)
-                .filter(|&b| topo.kind[b] == BondKind::Crosslink);
-            match (bond, self.rule) {
+        if self.crosslinked.off.len() != x.len() + 1 {
+            self.crosslinked = Crosslinked::of(topo, x.len());
+        }
+        let xl = &self.crosslinked;
+        let rule = self.rule;
+        let rows = crate::neighbours::cells::pairs_within(x, fibre, reach, |i, j| {
+            match (xl.bond(i, j), rule) {
                 (None, _) | (Some(_), BondedPairs::Include) => Some(UNTAGGED),
                 (Some(_), BondedPairs::ExcludeAlways) => None,
                 (Some(b), BondedPairs::ExcludeWhileBonded | BondedPairs::ExcludeUntilSeparated) => {
-                    tags.then_some(b as u32)
+                    tags.then_some(b)
                 }
             }
         });
-        self.off.clear();
-        self.nbr.clear();
-        self.tag.clear();
-        self.off.push(0);
-        for l in &lists {
-            for &(j, t) in l {
-                self.nbr.push(j);
-                self.tag.push(t);
-            }
-            self.off.push(self.nbr.len() as u32);
-        }
-        self.any_tag = self.tag.iter().any(|&t| t != UNTAGGED);
-        for (plane, cross) in self.cross.iter_mut().enumerate() {
-            cross.clear();
-            for i in 0..x.len() {
-                if !self.side[i][plane] {
-                    continue;
-                }
-                for e in self.off[i] as usize..self.off[i + 1] as usize {
-                    let j = self.nbr[e];
-                    if !self.side[j as usize][plane] {
-                        cross.push((i as u32, j, self.tag[e]));
+        self.split(rows);
+        let cross = [0, 1].map(|plane| {
+            let mut c = Vec::new();
+            for i in (0..x.len()).filter(|&i| self.side[i][plane]) {
+                for (j, tag) in self.row(i) {
+                    if !self.side[j][plane] {
+                        c.push((i as u32, j as u32, tag));
                     }
                 }
             }
-        }
+            c
+        });
+        self.cross = cross;
         self.x_build.clear();
         self.x_build.extend_from_slice(x);
         self.rebuilds += 1;
     }
 
     /// Whether a listed pair with this tag acts.
+    /// Stores a freshly built list, the tagged entries apart.
+    fn split(&mut self, rows: crate::neighbours::cells::Rows) {
+        let n = rows.off.len().saturating_sub(1);
+        for v in [
+            &mut self.off,
+            &mut self.nbr,
+            &mut self.toff,
+            &mut self.tnbr,
+            &mut self.ttag,
+        ] {
+            v.clear();
+        }
+        self.off.push(0);
+        self.toff.push(0);
+        for i in 0..n {
+            for e in rows.off[i] as usize..rows.off[i + 1] as usize {
+                if rows.tag[e] == UNTAGGED {
+                    self.nbr.push(rows.nbr[e]);
+                } else {
+                    self.tnbr.push(rows.nbr[e]);
+                    self.ttag.push(rows.tag[e]);
+                }
+            }
+            self.off.push(self.nbr.len() as u32);
+            self.toff.push(self.tnbr.len() as u32);
+        }
+    }
+
     #[inline(always)]
     fn active(&self, tag: u32, broken: Option<&BreakState>) -> bool {
         tag == UNTAGGED
@@ -372,79 +459,45 @@ impl Vdw {
         d * (self.law.de_dr_over_r(r2) * volume[i] * volume[j])
     }
 
-    fn add_forces_impl<const TAGGED: bool>(
-        &self,
-        x: &[Vector3<f64>],
-        ctx: &Ctx,
-        forces: &mut [Vector3<f64>],
-    ) {
+    /// Every node sums its own pairs (a full list): no scatter, the same bits for any number
+    /// of threads. The pairs that always act come first, in a loop without branches when
+    /// every node has the same volume.
+    fn add_forces_impl(&self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]) {
+        let law = &self.law;
         forces
             .par_iter_mut()
             .with_min_len(MIN_LEN)
             .enumerate()
             .for_each(|(i, fi)| {
+                let xi = x[i];
+                let plain = &self.nbr[self.off[i] as usize..self.off[i + 1] as usize];
                 let mut acc = Vector3::zeros();
-                for e in self.off[i] as usize..self.off[i + 1] as usize {
-                    if TAGGED && !self.active(self.tag[e], ctx.breaks) {
-                        continue;
+                match self.vv {
+                    Some(vv) => {
+                        let mut s = Vector3::zeros();
+                        for &j in plain {
+                            let d = x[j as usize] - xi;
+                            let r2 = d.norm_squared();
+                            // Coincident nodes push nowhere (as in `pair_force`).
+                            let g = if r2 > 0.0 { law.de_dr_over_r(r2) } else { 0.0 };
+                            s += d * g;
+                        }
+                        acc += s * vv;
                     }
-                    acc += self.pair_force(x, ctx.volume, i, self.nbr[e] as usize);
+                    None => {
+                        for &j in plain {
+                            acc += self.pair_force(x, ctx.volume, i, j as usize);
+                        }
+                    }
+                }
+                for e in self.toff[i] as usize..self.toff[i + 1] as usize {
+                    if self.active(self.ttag[e], ctx.breaks) {
+                        acc += self.pair_force(x, ctx.volume, i, self.tnbr[e] as usize);
+                    }
                 }
                 *fi += acc;
             });
     }
-}
-
-/// For every node i, the nodes j of other fibres within `reach` at positions `x`, each with
-/// the tag `keep(i, j)` gives it (None drops the pair), in increasing j.
-///
-/// One kd-tree query per run of GROUP consecutive nodes (a fibre is a chain, so they sit
-/// close together): a ball around the run's centre that covers every node's ball, then the
-/// exact test per node. Far fewer tree walks for the same exact list.
-fn candidate_lists(
-    x: &[Vector3<f64>],
-    fibre: &[u32],
-    reach: f64,
-    keep: impl Fn(usize, u32) -> Option<u32> + Sync,
-) -> Vec<Vec<(u32, u32)>> {
-    const GROUP: usize = 8;
-    let index = PointIndex::new_for_radius(x, reach);
-    let mut groups = Vec::with_capacity(x.len() / GROUP + 1);
-    let mut start = 0;
-    for i in 1..=x.len() {
-        if i == x.len() || i - start == GROUP || fibre[i] != fibre[start] {
-            groups.push(start..i);
-            start = i;
-        }
-    }
-    let r2 = reach * reach;
-    groups
-        .into_par_iter()
-        .with_min_len(32)
-        .flat_map_iter(|nodes| {
-            let centre = nodes.clone().fold(Vector3::zeros(), |c, i| c + x[i]) / nodes.len() as f64;
-            let spread = nodes
-                .clone()
-                .map(|i| (x[i] - centre).norm())
-                .fold(0.0, f64::max);
-            let mut candidates = Vec::new();
-            index.within(x, &centre, reach + spread, &mut candidates);
-            let keep = &keep;
-            nodes
-                .map(move |i| {
-                    candidates
-                        .iter()
-                        .copied()
-                        .filter(|&j| {
-                            fibre[j as usize] != fibre[i]
-                                && (x[j as usize] - x[i]).norm_squared() <= r2
-                        })
-                        .filter_map(|j| keep(i, j).map(|t| (j, t)))
-                        .collect::<Vec<_>>()
-                })
-                .collect::<Vec<_>>()
-        })
-        .collect()
 }
 
 impl Effect for Vdw {
@@ -470,11 +523,7 @@ impl Effect for Vdw {
     }
 
     fn add_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]) {
-        if self.any_tag {
-            self.add_forces_impl::<true>(x, ctx, forces)
-        } else {
-            self.add_forces_impl::<false>(x, ctx, forces)
-        }
+        self.add_forces_impl(x, ctx, forces)
     }
 
     /// A crosslink that broke hands its node pair to the LJ law: at once under
@@ -511,9 +560,9 @@ impl Effect for Vdw {
             .with_min_len(MIN_LEN)
             .enumerate()
             .for_each(|(i, ki)| {
-                *ki += (self.off[i] as usize..self.off[i + 1] as usize)
-                    .map(|e| {
-                        let j = self.nbr[e] as usize;
+                *ki += self
+                    .row(i)
+                    .map(|(j, _)| {
                         self.law.curvature((x[j] - x[i]).norm()).max(0.0)
                             * ctx.volume[i]
                             * ctx.volume[j]
@@ -525,11 +574,10 @@ impl Effect for Vdw {
     fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64 {
         0.5 * super::det_sum(x.len(), |i| {
             let mut e = 0.0;
-            for k in self.off[i] as usize..self.off[i + 1] as usize {
-                if !self.active(self.tag[k], ctx.breaks) {
+            for (j, tag) in self.row(i) {
+                if !self.active(tag, ctx.breaks) {
                     continue;
                 }
-                let j = self.nbr[k] as usize;
                 e += self.law.energy((x[j] - x[i]).norm()) * ctx.volume[i] * ctx.volume[j];
             }
             e
@@ -637,9 +685,9 @@ impl Effect for Vdw {
     }
 
     fn blames(&self, x: &[Vector3<f64>], ctx: &Ctx, p: usize) -> bool {
-        (self.off[p] as usize..self.off[p + 1] as usize).any(|e| {
+        self.row(p).any(|(j, _)| {
             !self
-                .pair_force(x, ctx.volume, p, self.nbr[e] as usize)
+                .pair_force(x, ctx.volume, p, j)
                 .iter()
                 .all(|c| c.is_finite())
         })

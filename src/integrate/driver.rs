@@ -67,6 +67,8 @@ pub struct Summary {
     pub vtk_frames: usize,
     /// Step of the checkpoint this run continued from, if it resumed.
     pub resumed_from_step: Option<u64>,
+    /// Where the wall time went.
+    pub timing: Timing,
     /// What the relaxation before loading did (`[relax]`); its history is `relax.csv`.
     #[serde(default)]
     pub relax: Option<super::relax::RelaxSummary>,
@@ -81,6 +83,65 @@ impl Summary {
             path: path.to_path_buf(),
             message: format!("not a perinet summary: {e}"),
         })
+    }
+}
+
+/// Where a run's wall time went (s). The effects' list upkeep and forces are measured inside
+/// the force evaluation; `other_s` is what no clock covers (progress, scheduling).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    pub total_s: f64,
+    /// Per effect: list upkeep and forces.
+    pub effects: Vec<EffectTiming>,
+    pub integrate_s: f64,
+    pub measure_s: f64,
+    pub bound_s: f64,
+    /// Writing history, frames, dumps and checkpoints.
+    pub output_s: f64,
+    pub relax_s: f64,
+    pub other_s: f64,
+}
+
+/// One effect's time (s).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EffectTiming {
+    pub name: String,
+    /// Keeping position-dependent structures (neighbour lists) up to date.
+    pub upkeep_s: f64,
+    pub forces_s: f64,
+}
+
+impl Timing {
+    fn of(sim: &Simulation, total_s: f64, output_s: f64) -> Self {
+        let effects: Vec<EffectTiming> = sim
+            .model
+            .effects
+            .iter()
+            .zip(&sim.model.clocks)
+            .map(|(e, c)| EffectTiming {
+                name: e.name().to_string(),
+                upkeep_s: c.upkeep_s,
+                forces_s: c.forces_s,
+            })
+            .collect();
+        let c = sim.clock;
+        let relax_s = sim.relaxed.as_ref().map_or(0.0, |r| r.wall_s);
+        let covered: f64 = effects.iter().map(|e| e.upkeep_s + e.forces_s).sum::<f64>()
+            + c.integrate_s
+            + c.measure_s
+            + c.bound_s
+            + output_s
+            + relax_s;
+        Timing {
+            total_s,
+            effects,
+            integrate_s: c.integrate_s,
+            measure_s: c.measure_s,
+            bound_s: c.bound_s,
+            output_s,
+            relax_s,
+            other_s: (total_s - covered).max(0.0),
+        }
     }
 }
 
@@ -143,9 +204,20 @@ struct Writer {
     history: History,
     frames: Vec<(f64, PathBuf)>,
     dump: Option<dump::DumpWriter>,
+    /// Seconds spent writing.
+    output_s: std::cell::Cell<f64>,
 }
 
 impl Writer {
+    /// Runs `write`, adding its time to the output clock.
+    fn timed<T>(&self, write: impl FnOnce() -> T) -> T {
+        let t = Instant::now();
+        let out = write();
+        self.output_s
+            .set(self.output_s.get() + t.elapsed().as_secs_f64());
+        out
+    }
+
     fn new(out: &Path, history: History) -> Result<Self> {
         std::fs::create_dir_all(out.join("vtk")).map_err(|e| Error::io(out, e))?;
         Ok(Writer {
@@ -153,14 +225,17 @@ impl Writer {
             history,
             frames: Vec::new(),
             dump: None,
+            output_s: std::cell::Cell::new(0.0),
         })
     }
 
     fn flush_history(&self) -> Result<()> {
-        atomic::write(
-            &self.out.join("history.csv"),
-            self.history.to_csv().as_bytes(),
-        )
+        self.timed(|| {
+            atomic::write(
+                &self.out.join("history.csv"),
+                self.history.to_csv().as_bytes(),
+            )
+        })
     }
 
     fn frame(&mut self, sim: &Simulation, name: &str, in_series: bool) -> Result<()> {
@@ -169,11 +244,22 @@ impl Writer {
         } else {
             self.out.join(name)
         };
-        write_frame(sim, &path)?;
+        self.timed(|| write_frame(sim, &path))?;
         if in_series {
             self.frames.push((sim.state.t, path));
-            vtk::write_pvd(&self.out.join("run.pvd"), &self.frames)?;
+            self.timed(|| vtk::write_pvd(&self.out.join("run.pvd"), &self.frames))?;
         }
+        Ok(())
+    }
+
+    /// Appends the current state to the LAMMPS dump, if the scene has one.
+    fn dump(&mut self, sim: &Simulation) -> Result<()> {
+        let t = Instant::now();
+        if let Some(d) = self.dump.as_mut() {
+            write_dump(sim, d)?;
+        }
+        self.output_s
+            .set(self.output_s.get() + t.elapsed().as_secs_f64());
         Ok(())
     }
 }
@@ -379,9 +465,7 @@ fn run_in_pool(
             if schedule.vtk(0, steps) {
                 writer.frame(&sim, "frame_000000.vtp", true)?;
             }
-            if let Some(d) = writer.dump.as_mut() {
-                write_dump(&sim, d)?;
-            }
+            writer.dump(&sim)?;
         }
     }
     if halt.is_none() {
@@ -447,15 +531,17 @@ fn step_loop(
             writer.frame(sim, &format!("frame_{s:06}.vtp"), true)?;
             writer.flush_history()?;
         }
-        if let (Some(d), true) = (writer.dump.as_mut(), schedule.frame(s, steps)) {
-            write_dump(sim, d)?;
+        if schedule.frame(s, steps) {
+            writer.dump(sim)?;
         }
         // A stopped run leaves a checkpoint (when the scene keeps them) to resume from.
         let stopped = halt.is_some() && schedule.checkpoint_every > 0 && s < steps;
         if schedule.checkpoint(s, steps) || stopped {
             writer.flush_history()?;
-            let c = sim.checkpoint(digest, &writer.history, &writer.frames);
-            checkpoint::write(&opts.out.join(CHECKPOINT), &c)?;
+            writer.timed(|| {
+                let c = sim.checkpoint(digest, &writer.history, &writer.frames);
+                checkpoint::write(&opts.out.join(CHECKPOINT), &c)
+            })?;
         }
     }
     bar.finish_and_clear();
@@ -539,6 +625,7 @@ fn summarise(
         counters,
         vtk_frames: writer.frames.len(),
         resumed_from_step,
+        timing: Timing::of(sim, wall, writer.output_s.get()),
         relax: sim.relaxed.clone(),
         stopped: halt.map(|h| match h {
             Halt::NonFinite(nf) => format!(

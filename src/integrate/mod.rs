@@ -41,6 +41,19 @@ pub struct Simulation {
     pub bound_seen: Option<(f64, f64)>,
     /// What the relaxation before loading did, if there was one.
     pub relaxed: Option<relax::RelaxSummary>,
+    /// Seconds spent outside the effects: integration, measurement, stable-bound rechecks.
+    pub clock: StepClock,
+}
+
+/// Where a simulation's own time went (s); the effects keep theirs in `Model::clocks`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StepClock {
+    /// Velocity-Verlet updates.
+    pub integrate_s: f64,
+    /// Cut-plane forces and integrals every step, history samples.
+    pub measure_s: f64,
+    /// Stable-bound rechecks when an effect's pairs changed.
+    pub bound_s: f64,
 }
 
 impl Simulation {
@@ -76,6 +89,7 @@ impl Simulation {
             e0: None,
             bound_seen: None,
             relaxed: None,
+            clock: StepClock::default(),
         };
         sim.compute_forces(false);
         sim.measure_step();
@@ -96,7 +110,10 @@ impl Simulation {
             dt: self.dt,
         });
         if model.forces_after(&state.x, motion, &mut state.f) {
-            if let Some((b, _)) = stable::bound_at(model, &state.x) {
+            let t = std::time::Instant::now();
+            let bound = stable::bound_at(model, &state.x);
+            self.clock.bound_s += t.elapsed().as_secs_f64();
+            if let Some((b, _)) = bound {
                 if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
                     self.bound_seen = Some((b, state.t));
                 }
@@ -106,6 +123,7 @@ impl Simulation {
 
     /// Cut forces and the two integrals that need every step.
     fn measure_step(&mut self) {
+        let t = std::time::Instant::now();
         self.measure_cut();
         if let Some(g) = &self.model.load.grips {
             let n = self.cut.normal();
@@ -115,6 +133,7 @@ impl Simulation {
             self.grip_work
                 .push(self.dt, g.power(&self.state.v, &self.state.f));
         }
+        self.clock.measure_s += t.elapsed().as_secs_f64();
     }
 
     /// Per-component inverse mass (zero on prescribed components).
@@ -148,10 +167,17 @@ impl Simulation {
         self.grip_work = Trapezoid::default();
         self.e0 = None;
         self.measure_step();
+        // The relaxation's time is its own (`RelaxSummary::wall_s`): the clocks start here.
+        self.clock = StepClock::default();
+        self.model
+            .clocks
+            .iter_mut()
+            .for_each(|c| *c = Default::default());
     }
 
     /// First half kick and drift of a velocity-Verlet step.
     fn drift(&mut self) {
+        let t = std::time::Instant::now();
         let dt = self.dt;
         let State { x, v, f, .. } = &mut self.state;
         let inv = &self.inv_mass;
@@ -164,10 +190,12 @@ impl Simulation {
                 *v += f.component_mul(w) * (0.5 * dt);
                 *x += *v * dt;
             });
+        self.clock.integrate_s += t.elapsed().as_secs_f64();
     }
 
     /// Second half kick.
     fn kick(&mut self) {
+        let t = std::time::Instant::now();
         let dt = self.dt;
         let State { v, f, .. } = &mut self.state;
         let inv = &self.inv_mass;
@@ -176,6 +204,7 @@ impl Simulation {
             .zip(inv.par_iter())
             .with_min_len(crate::effects::MIN_LEN)
             .for_each(|((v, f), w)| *v += f.component_mul(w) * (0.5 * dt));
+        self.clock.integrate_s += t.elapsed().as_secs_f64();
     }
 
     /// One velocity-Verlet step.
@@ -248,6 +277,13 @@ impl Simulation {
 
     /// A full history row at the current state (energies cost a pass over every term).
     pub fn sample(&mut self) -> HistoryRow {
+        let t = std::time::Instant::now();
+        let row = self.row();
+        self.clock.measure_s += t.elapsed().as_secs_f64();
+        row
+    }
+
+    fn row(&mut self) -> HistoryRow {
         let m = &self.model;
         let x = &self.state.x;
         let kinetic = self.kinetic_energy();

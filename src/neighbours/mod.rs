@@ -1,10 +1,14 @@
 //! Spatial search: a kd-tree (kiddo) over points answering "all points within r", with an
-//! exact, inclusive predicate `|x_j − q| ≤ r`, and the O(N²) oracle the tests hold it to.
+//! exact, inclusive predicate `|x_j − q| ≤ r`, for the static queries of setup (bonds within
+//! the horizon, crossovers); a cell list ([`cells`]) for the Verlet lists rebuilt during a
+//! run; and the O(N²) oracle the tests hold both to.
 //!
 //! Fibre networks are membranes: a few nm thick and hundreds wide. kiddo splits its dimensions
 //! in turn, and in a set thinner than the search radius every z-split sends a query down both
 //! branches. So a set whose z-extent is below [`THIN`] search radii is indexed by (x, y) only;
 //! the exact 3-D test on the candidates keeps the answer the same.
+
+pub mod cells;
 
 use kiddo::immutable::float::kdtree::ImmutableKdTree;
 use kiddo::SquaredEuclidean;

@@ -4,27 +4,32 @@
 //! short crosslink bonds, see docs/physics.md). As a spring, `f = k (r − r0)` with
 //! `k = c g V_p V_q / ℓ`; its energy is `½ k (r − r0)²`.
 //!
-//! Layout for speed: nodes are cut into fixed chunks of [`NODE_CHUNK`] consecutive nodes. A bond
-//! whose two nodes lie in one chunk (nearly every bond along a fibre) is *local*: the task
-//! that owns the chunk evaluates it once and adds its force to both nodes, with no per-bond
-//! force array. The other bonds (mostly crosslinks between fibres far apart in node order) are
-//! *remote*: evaluated once into a per-bond force, then gathered per node in a fixed order.
+//! Layout for speed: the bonds along fibres, (i, i + k) for small k, are a stencil over the
+//! nodes ([`stencil`]), evaluated by vectorised loops. The others are cut by fixed chunks of
+//! [`NODE_CHUNK`] consecutive nodes: a bond whose two nodes lie in one chunk is *local*, and the
+//! task that owns the chunk evaluates it once and adds its force to both nodes, with no
+//! per-bond force array; the rest (mostly crosslinks between fibres far apart in node order)
+//! are *remote*: evaluated once into a per-bond force, then gathered per node in a fixed order.
 //! Every bond is evaluated by exactly one task, every node's sum runs in a fixed order, so the
 //! result does not depend on the number of threads. Breakage and contact are compile-time
 //! switches of the kernel, so a scene without them runs none of their bookkeeping.
 
+mod stencil;
+
 use super::breakage::BreakState;
 use super::contact::ContactLaw;
 use super::interchange::{DataSections, LammpsPart, LammpsSettings};
-use super::{Ctx, Effect, EffectSection, Motion, Sections, Setup, MIN_LEN};
+use super::{Ctx, Effect, EffectSection, EffectState, Motion, Sections, Setup, MIN_LEN};
 use crate::error::{Checker, Error, Result};
 use crate::material::{Material, Micromodulus};
+use crate::network::topology::BondKind;
 use crate::network::topology::{Topology, HORIZON_TOL};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
+use stencil::Stencil;
 
 /// Name of the bonds' cut-force part (`force_x_bond_pN`).
 pub const NAME: &str = "bond";
@@ -91,7 +96,7 @@ pub const NODE_CHUNK: usize = 1024;
 /// Per-bond kernel parameters: the two nodes, the bond's index, r0, k, and the stretch
 /// dr = r − r0 at which the bond breaks (s_c ℓ) and at which contact sets in (s_k ℓ).
 #[derive(Debug, Clone, Copy)]
-struct BondParam {
+pub(crate) struct BondParam {
     i: u32,
     j: u32,
     b: u32,
@@ -110,6 +115,8 @@ pub struct Bonds {
     contact: Option<ContactLaw>,
     /// All bond parameters in bond order.
     params: Vec<BondParam>,
+    /// The bonds along fibres, as a stencil over the nodes.
+    stencil: Stencil,
     /// Local bonds grouped by node chunk: chunk c owns `local[local_off[c]..local_off[c+1]]`.
     local: Vec<BondParam>,
     local_off: Vec<u32>,
@@ -233,6 +240,7 @@ impl Bonds {
             k,
             contact,
             params,
+            stencil: Stencil::default(),
             local: Vec::new(),
             local_off: Vec::new(),
             remote: Vec::new(),
@@ -248,11 +256,13 @@ impl Bonds {
     /// Splits the bonds into chunk-local and remote ones and builds the gather and cut lists.
     fn lay_out(&mut self, ctx: &Ctx) {
         let nodes = ctx.net.nodes();
+        let topo = ctx.topo;
+        let (stencil, rest) =
+            Stencil::split(&self.params, nodes, |b| topo.kind[b] == BondKind::Fibre);
+        self.stencil = stencil;
         let chunk_of = |i: u32| i as usize / NODE_CHUNK;
-        let (mut local, remote): (Vec<BondParam>, Vec<BondParam>) = self
-            .params
-            .iter()
-            .partition(|p| chunk_of(p.i) == chunk_of(p.j));
+        let (mut local, remote): (Vec<BondParam>, Vec<BondParam>) =
+            rest.iter().partition(|p| chunk_of(p.i) == chunk_of(p.j));
         local.sort_by_key(|p| (chunk_of(p.i), p.b));
         let chunks = nodes.div_ceil(NODE_CHUNK);
         let mut local_off = vec![0u32; chunks + 1];
@@ -341,6 +351,14 @@ impl Bonds {
         forces: &mut [Vector3<f64>],
     ) {
         let kappa = self.contact.map_or(0.0, |c| c.stiffness);
+        let fresh = self.stencil.add_forces::<BREAK, CONTACT>(x, kappa, forces);
+        if let Some(state) = breaks {
+            for f in &fresh {
+                let p = &self.params[f.bond as usize];
+                state.set_broken(f.bond as usize, released_at_break(p, x, f.dr, motion));
+                self.stencil.mark(f);
+            }
+        }
         let (local, local_off) = (&self.local, &self.local_off);
         forces
             .par_chunks_mut(NODE_CHUNK)
@@ -502,6 +520,15 @@ impl Effect for Bonds {
 
     fn stiffness_hint(&self) -> &'static str {
         "(nearly) infinitely stiff through a bond of (nearly) zero length: raise `material.bond_length_floor`"
+    }
+
+    /// The break state is the model's (restored before the effects); the stencil's copy of
+    /// it follows.
+    fn restore(&mut self, _state: &EffectState, _x: &[Vector3<f64>], ctx: &Ctx) -> Result<()> {
+        if let Some(state) = ctx.breaks {
+            self.stencil.sync(|b| state.is_broken(b));
+        }
+        Ok(())
     }
 
     fn blames(&self, x: &[Vector3<f64>], ctx: &Ctx, p: usize) -> bool {
