@@ -2,7 +2,8 @@
 # The whole test suite, as a new user and CI run it. Installs what the tests need when it is
 # missing (Debian packages: lammps for the LAMMPS validation suite, python3-vtk9 for the VTK
 # readback tests, openmpi-bin for the MPI run, python3-venv for the Python package's
-# virtualenv), then runs every Rust test in release mode and the Python package's tests:
+# virtualenv), then runs every Rust test of the workspace in release mode (the engine and the
+# studies crate, whose reduced studies take about a minute) and the Python package's tests:
 # a virtualenv under the target folder (maturin, numpy, pytest, pandas from PyPI, nothing
 # installed globally), `pip install ./python` into it, pytest.
 set -euo pipefail
@@ -21,7 +22,7 @@ if [ ${#need[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}" >/dev/null
 fi
 
-cargo test --release "$@"
+cargo test --release --workspace --exclude perinet-python "$@"
 
 # The Python package. The wheel builds with the workspace's Cargo.lock into the same target
 # folder, so it reuses the engine's compiled dependencies.

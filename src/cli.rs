@@ -59,32 +59,14 @@ pub enum Command {
     },
     /// Validate a scene and print its derived quantities without running it.
     Check { scene: PathBuf },
-    /// Run one of the paper's studies (or all) and write its histories, figures, VTK frames
-    /// and a page comparing the paper's finding with perinet's.
+    /// Run one of the paper's studies (s1 … s6, map, all) or the accuracy study: pages,
+    /// figures and runs. The studies are their own program, `perinet-study`, which this runs
+    /// with the same arguments (`perinet study --help` lists them).
+    #[command(disable_help_flag = true)]
     Study {
-        name: crate::studies::StudyName,
-        /// Output folder (default: out/study-NAME).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// The reduced version (l = 80 nm, times scaled), as the tests run it.
-        #[arg(long)]
-        quick: bool,
-        /// Worker threads per run (0: one per core).
-        #[arg(long, default_value_t = 0)]
-        threads: usize,
-        /// For `all`: where to write the page that collects every study
-        /// (default OUT/README.md).
-        #[arg(long)]
-        index: Option<PathBuf>,
-        /// For `all`: run nothing, only collect the pages already written under OUT.
-        #[arg(long)]
-        collect: bool,
-        /// Network seeds 1..=N of S3, S6 and the map (default 10, 5, 2; quick 3, 2, 1).
-        #[arg(long)]
-        seeds: Option<usize>,
-        /// Half-widths l (nm) of S2's sweep, e.g. 100,150,200 (default 100,150,200,250).
-        #[arg(long, value_delimiter = ',')]
-        sizes: Option<Vec<f64>>,
+        /// The study and its options, passed to `perinet-study` unchanged.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, num_args = 0..)]
+        args: Vec<std::ffi::OsString>,
     },
     /// Time the force kernels on a scene (default: the built-in S2 network).
     Bench {
@@ -191,29 +173,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Generate { scene, out } => generate(&scene, &out),
         Command::Forces { scene, out, strain } => forces(&scene, &out, strain),
         Command::Check { scene } => check(&scene),
-        Command::Study {
-            name,
-            out,
-            quick,
-            threads,
-            index,
-            collect,
-            seeds,
-            sizes,
-        } => {
-            let out = out.unwrap_or_else(|| PathBuf::from(format!("out/study-{}", name.as_str())));
-            let opts = crate::studies::StudyOptions {
-                out,
-                quick,
-                threads,
-                index,
-                collect,
-                seeds,
-                sizes,
-                verbose: true,
-            };
-            study(name, &opts)
-        }
+        Command::Study { args } => study(&args),
         Command::Bench {
             scene,
             steps,
@@ -280,22 +240,72 @@ fn run_scene(scene: Option<&Path>, opts: RunOptions) -> Result<()> {
     Ok(())
 }
 
-fn study(name: crate::studies::StudyName, opts: &crate::studies::StudyOptions) -> Result<()> {
-    let outcomes = crate::studies::run_study(name, opts)?;
-    for o in outcomes {
-        println!(
-            "{}: {} runs ({} reused), run time {}, wrote {}/{}/README.md",
-            o.study,
-            o.runs,
-            o.reused_runs,
-            crate::studies::human_time(o.run_wall_s),
-            opts.out.display(),
-            if name == crate::studies::StudyName::All {
-                o.study.as_str()
-            } else {
-                "."
-            }
-        );
+/// `perinet study ARGS`. The studies are a crate on top of the engine (`studies/`,
+/// `perinet-studies`), so the engine cannot call them; it runs their binary `perinet-study`
+/// from the folder of this executable, with the same arguments and exit status. Under cargo
+/// (`cargo run -- study …`, which sets `CARGO`) it is built first with the profile of this
+/// executable, so it is there and as current as perinet (cargo rebuilds only what changed);
+/// otherwise a missing one is an error that says how to build it.
+fn study(args: &[std::ffi::OsString]) -> Result<()> {
+    let exe = std::env::current_exe()
+        .map_err(|e| Error::Other(format!("cannot locate the running perinet: {e}")))?;
+    let dir = exe.parent().unwrap_or(Path::new("."));
+    let bin = dir.join(format!("perinet-study{}", std::env::consts::EXE_SUFFIX));
+    match std::env::var_os("CARGO") {
+        Some(cargo) => build_study(Path::new(&cargo), dir, bin.exists())?,
+        None if !bin.exists() => {
+            return Err(Error::Other(format!(
+                "`perinet study` runs `perinet-study`, which is not beside {}; build it \
+                     with `cargo build --release` in the perinet workspace (it builds perinet \
+                     and perinet-study), or `cargo build --release -p perinet-studies`, or \
+                     install it with `cargo install --path studies`",
+                exe.display()
+            )))
+        }
+        None => {}
+    }
+    let status = std::process::Command::new(&bin)
+        .args(args)
+        .status()
+        .map_err(|e| Error::io(&bin, e))?;
+    if !status.success() {
+        // perinet-study has printed its own error; pass its exit status on unchanged.
+        std::process::exit(status.code().unwrap_or(1));
+    }
+    Ok(())
+}
+
+/// Builds `perinet-study` into `dir` (`TARGET/PROFILE`) with `cargo`, in the profile whose
+/// folder `dir` is: `debug` is the dev profile, `release` `--release`, any other its name.
+fn build_study(cargo: &Path, dir: &Path, exists: bool) -> Result<()> {
+    let mut cmd = std::process::Command::new(cargo);
+    cmd.arg("build");
+    match dir.file_name().and_then(|n| n.to_str()) {
+        Some("debug") => {}
+        Some("release") => {
+            cmd.arg("--release");
+        }
+        Some(profile) => {
+            cmd.args(["--profile", profile]);
+        }
+        None => {}
+    }
+    cmd.args(["-p", "perinet-studies", "--bin", "perinet-study"]);
+    if let Some(target) = dir.parent() {
+        cmd.arg("--target-dir").arg(target);
+    }
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
+    if manifest.exists() {
+        cmd.arg("--manifest-path").arg(&manifest);
+    }
+    if !exists {
+        eprintln!("perinet-study is not built yet; building it: {cmd:?}");
+    }
+    let status = cmd.status().map_err(|e| Error::io(cargo, e))?;
+    if !status.success() {
+        return Err(Error::Other(format!(
+            "building perinet-study failed ({status}): {cmd:?}"
+        )));
     }
     Ok(())
 }

@@ -20,7 +20,6 @@ pub mod neighbours;
 pub mod network;
 pub mod report;
 pub mod scene;
-pub mod studies;
 
 pub use error::{Error, Result};
 

@@ -4,7 +4,7 @@
 //! in the binary (`assets/fonts`, Bitstream Vera licence): no font-kit, no fontconfig, no
 //! system font lookup, so a figure looks the same on every machine and in CI.
 
-use crate::error::{Error, Result};
+use perinet::{Error, Result};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -56,6 +56,9 @@ pub struct Series {
     pub err: Option<Vec<f64>>,
     /// Thin line (for many overlaid runs).
     pub thin: bool,
+    /// The series comes from runs that failed their checks: drawn dashed (lines) or as
+    /// crosses (points), and its label says so.
+    pub invalid: bool,
 }
 
 impl Series {
@@ -67,6 +70,7 @@ impl Series {
             colour,
             err: None,
             thin: false,
+            invalid: false,
         }
     }
     pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>, colour: usize) -> Self {
@@ -74,6 +78,16 @@ impl Series {
             mark: Mark::LinePoints,
             ..Series::line(label, points, colour)
         }
+    }
+    /// Marks the series as coming from invalid runs (when `invalid`).
+    pub fn invalid_if(mut self, invalid: bool) -> Self {
+        if invalid {
+            self.invalid = true;
+            if !self.label.is_empty() {
+                self.label.push_str(" (invalid run)");
+            }
+        }
+        self
     }
 }
 
@@ -85,6 +99,8 @@ pub struct Figure {
     pub series: Vec<Series>,
     /// Plot log10(x) with labels in x.
     pub log_x: bool,
+    /// Plot log10(y) with labels in y (points with y <= 0 are left out).
+    pub log_y: bool,
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
     /// Horizontal reference lines (e.g. ratio 1).
@@ -99,20 +115,25 @@ fn err(e: impl std::fmt::Display) -> Error {
 
 fn bounds(fig: &Figure) -> ((f64, f64), (f64, f64)) {
     let tx = |x: f64| if fig.log_x { x.log10() } else { x };
+    let ty = |y: f64| if fig.log_y { y.log10() } else { y };
     let mut xs = (f64::INFINITY, f64::NEG_INFINITY);
     let mut ys = (f64::INFINITY, f64::NEG_INFINITY);
     for s in &fig.series {
         for (k, &(x, y)) in s.points.iter().enumerate() {
-            if !(x.is_finite() && y.is_finite()) {
+            if !(tx(x).is_finite() && ty(y).is_finite()) {
                 continue;
             }
             let e = s.err.as_ref().map_or(0.0, |e| e[k].abs());
             xs = (xs.0.min(tx(x)), xs.1.max(tx(x)));
-            ys = (ys.0.min(y - e), ys.1.max(y + e));
+            if fig.log_y {
+                ys = (ys.0.min(ty(y)), ys.1.max(ty(y)));
+            } else {
+                ys = (ys.0.min(y - e), ys.1.max(y + e));
+            }
         }
     }
     for &h in &fig.hlines {
-        ys = (ys.0.min(h), ys.1.max(h));
+        ys = (ys.0.min(ty(h)), ys.1.max(ty(h)));
     }
     if !xs.0.is_finite() {
         xs = (0.0, 1.0);
@@ -128,7 +149,10 @@ fn bounds(fig: &Figure) -> ((f64, f64), (f64, f64)) {
         .x_range
         .map(|(a, b)| (tx(a), tx(b)))
         .unwrap_or(pad(xs, 0.02));
-    let y = fig.y_range.unwrap_or(pad(ys, 0.05));
+    let y = fig
+        .y_range
+        .map(|(a, b)| (ty(a), ty(b)))
+        .unwrap_or(pad(ys, 0.05));
     (x, y)
 }
 
@@ -142,20 +166,25 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
-    let log_x = fig.log_x;
-    let xfmt = move |v: &f64| {
-        if log_x {
-            format!("{:.1e}", 10f64.powf(*v))
+    let (log_x, log_y) = (fig.log_x, fig.log_y);
+    let fmt = |log: bool, v: f64| {
+        if log {
+            format!("{:.1e}", 10f64.powf(v))
         } else {
-            format!("{}", (v * 1000.0).round() / 1000.0)
+            // + 0.0 turns a rounded −0 into 0.
+            format!("{}", (v * 1000.0).round() / 1000.0 + 0.0)
         }
     };
+    let xfmt = move |v: &f64| fmt(log_x, *v);
+    let yfmt = move |v: &f64| fmt(log_y, *v);
+    let tx = move |x: f64| if log_x { x.log10() } else { x };
+    let ty = move |y: f64| if log_y { y.log10() } else { y };
     chart
         .configure_mesh()
         .x_desc(&fig.x_label)
         .y_desc(&fig.y_label)
         .x_label_formatter(&xfmt)
-        .y_label_formatter(&|v| format!("{}", (v * 1000.0).round() / 1000.0))
+        .y_label_formatter(&yfmt)
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 18))
         .light_line_style(RGBColor(235, 235, 235))
@@ -164,7 +193,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
     for &h in &fig.hlines {
         chart
             .draw_series(LineSeries::new(
-                vec![(x0, h), (x1, h)],
+                vec![(x0, ty(h)), (x1, ty(h))],
                 RGBColor(150, 150, 150).stroke_width(1),
             ))
             .map_err(err)?;
@@ -176,36 +205,59 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
         let pts: Vec<(f64, f64)> = s
             .points
             .iter()
+            .map(|&(x, y)| (tx(x), ty(y)))
             .filter(|(x, y)| x.is_finite() && y.is_finite())
-            .map(|&(x, y)| (if log_x { x.log10() } else { x }, y))
             .collect();
-        if let Some(e) = &s.err {
+        if let (Some(e), false) = (&s.err, log_y) {
             let bars: Vec<_> = s
                 .points
                 .iter()
                 .zip(e)
                 .filter(|((x, y), e)| x.is_finite() && y.is_finite() && e.is_finite())
                 .map(|(&(x, y), &e)| {
-                    let x = if log_x { x.log10() } else { x };
-                    PathElement::new(vec![(x, y - e), (x, y + e)], c.stroke_width(2))
+                    PathElement::new(vec![(tx(x), y - e), (tx(x), y + e)], c.stroke_width(2))
                 })
                 .collect();
             chart.draw_series(bars).map_err(err)?;
         }
+        let marks = |chart: &mut ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>| {
+            if s.invalid {
+                chart
+                    .draw_series(pts.iter().map(|&p| Cross::new(p, 5, c.stroke_width(2))))
+                    .map(|_| ())
+            } else {
+                chart
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))
+                    .map(|_| ())
+            }
+        };
         let anno = match s.mark {
             Mark::Line | Mark::LinePoints => {
                 if s.mark == Mark::LinePoints {
-                    chart
-                        .draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))
-                        .map_err(err)?;
+                    marks(&mut chart).map_err(err)?;
                 }
+                if s.invalid {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            pts.clone(),
+                            6,
+                            5,
+                            c.stroke_width(width),
+                        ))
+                        .map_err(err)?
+                } else {
+                    chart
+                        .draw_series(LineSeries::new(pts.clone(), c.stroke_width(width)))
+                        .map_err(err)?
+                }
+            }
+            Mark::Points => {
+                marks(&mut chart).map_err(err)?;
+                // An empty series carries the legend entry.
                 chart
-                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(width)))
+                    .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
                     .map_err(err)?
             }
-            Mark::Points => chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))
-                .map_err(err)?,
         };
         if !s.label.is_empty() {
             any_label = true;

@@ -3,7 +3,7 @@
 //! damage (fraction of its bonds broken). PNG only: an SVG of 27k nodes per panel would be
 //! megabytes of circles.
 
-use crate::error::{Error, Result};
+use perinet::{Error, Result};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -101,7 +101,7 @@ pub fn render(
     dir: &Path,
     stem: &str,
 ) -> Result<()> {
-    super::plot::register_font();
+    crate::plot::register_font();
     let err = |e: &dyn std::fmt::Display| Error::Other(format!("snapshot plot: {e}"));
     let n = panels.len().max(1);
     let cols = cols.clamp(1, n);

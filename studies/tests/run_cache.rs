@@ -1,0 +1,89 @@
+//! The run cache trusts only this engine: a finished run is reused when its scene matches
+//! and its summary names `perinet::ENGINE`; a run from another engine, or from before runs
+//! named their engine, is rerun with a note or refused, and a sibling study's identical run
+//! from another engine is never copied.
+
+use perinet_studies::run::{Origin, Runner, StalePolicy};
+use perinet_studies::scenes::{self, Job};
+
+/// A small uniaxial job (l = 40 nm, no vdW): a fraction of a second.
+fn job() -> Job {
+    let mut s = scenes::base(scenes::S5_NOVDW);
+    scenes::resize(&mut s, 40.0);
+    s.output.vtk = false;
+    s.into()
+}
+
+/// Rewrites the engine named in a run folder's summary (None: removes the field).
+fn set_engine(dir: &std::path::Path, engine: Option<&str>) {
+    let p = dir.join("summary.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    match engine {
+        Some(e) => v["engine"] = e.into(),
+        None => {
+            v.as_object_mut().unwrap().remove("engine");
+        }
+    }
+    std::fs::write(&p, serde_json::to_string(&v).unwrap()).unwrap();
+}
+
+#[test]
+fn runs_of_another_engine_are_rerun_or_refused_never_reused() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("study/run");
+    let runner = Runner::default();
+    let first = runner.run(&job(), &dir, "run").unwrap();
+    assert_eq!(first.origin, Origin::Ran);
+    assert_eq!(first.summary.engine, perinet::ENGINE);
+    assert!(first.lateral.as_ref().is_some_and(|l| !l.is_empty()));
+    assert_eq!(
+        runner.run(&job(), &dir, "run").unwrap().origin,
+        Origin::Cached
+    );
+
+    set_engine(&dir, Some("perinet 0.0.1+src.0000000000000000"));
+    let refuse = Runner {
+        stale: StalePolicy::Refuse,
+        ..Runner::default()
+    };
+    let e = refuse.run(&job(), &dir, "run").unwrap_err().to_string();
+    assert!(
+        e.contains("perinet 0.0.1+src.0000000000000000") && e.contains(perinet::ENGINE),
+        "{e}"
+    );
+    let again = runner.run(&job(), &dir, "run").unwrap();
+    match &again.origin {
+        Origin::Rerun(why) => assert!(why.contains("perinet 0.0.1"), "{why}"),
+        o => panic!("reused a run of another engine: {o:?}"),
+    }
+    assert_eq!(again.summary.engine, perinet::ENGINE);
+    // Bit-identical to the first run: the engine is deterministic.
+    assert_eq!(again.history, first.history);
+
+    set_engine(&dir, None);
+    match runner.run(&job(), &dir, "run").unwrap().origin {
+        Origin::Rerun(why) => assert!(why.contains("names no engine"), "{why}"),
+        o => panic!("reused a run that names no engine: {o:?}"),
+    }
+
+    // A sibling study folder with the same job: copied when it is this engine's run...
+    let sharing = Runner {
+        share_roots: vec![root.path().to_path_buf()],
+        ..Runner::default()
+    };
+    let copy = sharing
+        .run(&job(), &root.path().join("other/run"), "run")
+        .unwrap();
+    assert_eq!(copy.origin, Origin::Copied(dir.clone()));
+    // ...and never when it is another engine's.
+    set_engine(&dir, Some("perinet 0.0.1+src.0000000000000000"));
+    let fresh = sharing
+        .run(&job(), &root.path().join("third/run"), "run")
+        .unwrap();
+    assert!(
+        !matches!(fresh.origin, Origin::Copied(ref p) if *p == dir),
+        "{:?}",
+        fresh.origin
+    );
+}
