@@ -5,9 +5,10 @@
 
 use crate::accuracy::Estimate;
 use crate::run::{Origin, RunResult, Runner, StalePolicy};
-use crate::scenes::{Job, QUICK_L};
+use crate::scenes::QUICK_L;
 use crate::text::human_time;
 use perinet::io::atomic;
+use perinet::scene::Scene;
 use perinet::{Error, Result, ENGINE};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -143,9 +144,9 @@ impl Ctx {
         (1..=n as u64).collect()
     }
 
-    /// Runs one job into `dir/sub`.
-    pub fn run(&mut self, job: impl Into<Job>, sub: &str) -> Result<RunResult> {
-        let r = self.runner.run(&job.into(), &self.dir.join(sub), sub)?;
+    /// Runs one scene into `dir/sub`.
+    pub fn run(&mut self, scene: Scene, sub: &str) -> Result<RunResult> {
+        let r = self.runner.run(&scene, &self.dir.join(sub), sub)?;
         self.run_wall_s += r.wall_s();
         self.runs += 1;
         self.reused += r.reused() as usize;
@@ -262,6 +263,8 @@ pub fn run_study(name: StudyName, opts: &StudyOptions) -> Result<Vec<Outcome>> {
     };
     let page = format!("# {}\n{mode}\n{}{footer}", report.title, report.page);
     atomic::write(&opts.out.join("README.md"), page.as_bytes())?;
+    // Written by studies before outcome.json existed; its numbers would be stale.
+    let _ = std::fs::remove_file(opts.out.join("timing.json"));
     atomic::write(
         &opts.out.join("results.json"),
         pretty(&report.results).as_bytes(),

@@ -16,11 +16,12 @@
 use crate::framework::{Ctx, Report};
 use crate::measures::AfterFailure;
 use crate::plot::{self, Figure, Heatmap, Series};
-use crate::run::{RelaxSummary, RunResult, VdwNumbers};
+use crate::run::{RunResult, VdwNumbers};
 use crate::s6::{self, Case, Measure};
-use crate::scenes::{self, Job, Relax};
+use crate::scenes;
 use crate::stats::Spread;
 use crate::text::{self, list, of_n, pct, table, Cmp};
+use perinet::integrate::relax::{Relax, RelaxMethod, RelaxSummary};
 use perinet::measure::RunChecks;
 use perinet::scene::{BondedPairs, Scene};
 use perinet::Result;
@@ -118,14 +119,6 @@ fn folder(strength: Option<f64>, relaxed: bool) -> String {
     }
 }
 
-/// A job, relaxed when `relax` is given.
-fn job(scene: Scene, relax: Option<&Relax>) -> Job {
-    match relax {
-        Some(r) => Job::relaxed(scene, r.clone()),
-        None => Job::from(scene),
-    }
-}
-
 /// One uniaxial run of the map.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct UniCell {
@@ -172,7 +165,7 @@ impl BiCell {
                 .failure_time(FAILED_BELOW)
                 .and_then(|t| AfterFailure::of(&r.history, t)),
             checks: r.summary.checks.clone(),
-            relax: r.relax.clone(),
+            relax: r.summary.relax.clone(),
         }
     }
 }
@@ -202,8 +195,8 @@ pub struct MapData {
     pub uni: Vec<UniCell>,
     pub bi: Vec<BiCell>,
     pub variants: Vec<VariantCell>,
-    /// The relaxation the relaxed runs had, or why there are none.
-    pub relax: std::result::Result<Relax, String>,
+    /// The relaxation stage of the relaxed runs.
+    pub relax: Relax,
 }
 
 /// What the page reports of one level (a strength, or no vdW; relaxed or not).
@@ -231,10 +224,22 @@ pub struct LevelStats {
     /// Mean biaxial F_x after failure, and its vdW part.
     pub after_mean: Spread,
     pub after_vdw: Spread,
-    pub relax_converged: (usize, usize),
+    /// Relaxations converged of those run, uniaxial and biaxial (free edges and held ones).
+    pub relax_converged_uni: (usize, usize),
+    pub relax_converged_bi: (usize, usize),
+    /// Largest free force at the end of the relaxations that did not converge (pN).
+    pub relax_unconverged_force: Spread,
+    /// What the relaxation did: potential energy released (zJ) and bonds broken.
+    pub relax_energy_drop: Spread,
+    pub relax_broken: Spread,
 }
 
 impl MapData {
+    /// Whether any run of the map was relaxed.
+    pub fn has_relaxed(&self) -> bool {
+        self.uni.iter().any(|c| c.relaxed) || self.bi.iter().any(|c| c.relaxed)
+    }
+
     fn number(&self, strength: Option<f64>) -> Option<f64> {
         let s = strength?;
         self.numbers
@@ -247,7 +252,7 @@ impl MapData {
     pub fn levels(&self) -> Vec<(Option<f64>, bool)> {
         let mut v = vec![(None, false)];
         for relaxed in [false, true] {
-            if relaxed && self.relax.is_err() {
+            if relaxed && !self.has_relaxed() {
                 continue;
             }
             v.extend(self.strengths.iter().map(|&s| (Some(s), relaxed)));
@@ -301,11 +306,10 @@ impl MapData {
         let sb = |f: &dyn Fn(&BiCell) -> Option<f64>| {
             Spread::of(&valid_bi.iter().filter_map(|c| f(c)).collect::<Vec<_>>())
         };
-        let relaxes: Vec<&RelaxSummary> = uni
-            .iter()
-            .filter_map(|c| c.relax.as_ref())
-            .chain(bi.iter().filter_map(|c| c.relax.as_ref()))
-            .collect();
+        let uni_relaxes: Vec<&RelaxSummary> = uni.iter().filter_map(|c| c.relax.as_ref()).collect();
+        let bi_relaxes: Vec<&RelaxSummary> = bi.iter().filter_map(|c| c.relax.as_ref()).collect();
+        let relaxes: Vec<&RelaxSummary> = uni_relaxes.iter().chain(&bi_relaxes).copied().collect();
+        let converged = |v: &[&RelaxSummary]| (v.iter().filter(|r| r.converged).count(), v.len());
         LevelStats {
             strength,
             relaxed,
@@ -336,9 +340,26 @@ impl MapData {
                     .as_ref()
                     .and_then(|a| a.part(perinet::effects::vdw::NAME))
             }),
-            relax_converged: (
-                relaxes.iter().filter(|r| r.converged).count(),
-                relaxes.len(),
+            relax_converged_uni: converged(&uni_relaxes),
+            relax_converged_bi: converged(&bi_relaxes),
+            relax_unconverged_force: Spread::of(
+                &relaxes
+                    .iter()
+                    .filter(|r| !r.converged)
+                    .map(|r| r.max_force_pN)
+                    .collect::<Vec<_>>(),
+            ),
+            relax_energy_drop: Spread::of(
+                &relaxes
+                    .iter()
+                    .map(|r| r.energy_start_zJ - r.energy_end_zJ)
+                    .collect::<Vec<_>>(),
+            ),
+            relax_broken: Spread::of(
+                &relaxes
+                    .iter()
+                    .map(|r| r.broken_bonds as f64)
+                    .collect::<Vec<_>>(),
             ),
         }
     }
@@ -444,7 +465,7 @@ pub fn findings(d: &MapData) -> String {
     let off = d.stats(None, false);
     let mut out = Vec::new();
     for relaxed in [false, true] {
-        if relaxed && d.relax.is_err() {
+        if relaxed && !d.has_relaxed() {
             continue;
         }
         let which = if relaxed { "relaxed" } else { "unrelaxed" };
@@ -649,33 +670,38 @@ pub fn findings(d: &MapData) -> String {
     out.join("\n\n")
 }
 
-/// What relaxation changes, or why there are no relaxed runs.
+/// What relaxation changes, strength by strength.
 fn relaxation_text(d: &MapData) -> String {
-    let relax = match &d.relax {
-        Err(why) => {
-            // The engine's own words, shortened to the line that names the problem.
-            let why = why
-                .lines()
-                .rev()
-                .find(|l| l.contains("relax"))
-                .unwrap_or(why)
-                .trim();
-            return format!(
-                "**Relaxation.** No relaxed runs: this engine does not run the `[relax]` stage \
-                 yet (it says: {why}). The map's relaxed half awaits it; rerun the map when it \
-                 lands."
-            );
-        }
-        Ok(r) => r,
+    if !d.has_relaxed() {
+        return "**Relaxation.** No relaxed runs in this map.".into();
+    }
+    let r = &d.relax;
+    let method = match r.method {
+        RelaxMethod::Fire => "FIRE",
     };
     let rows: Vec<String> = d
         .strengths
         .iter()
         .map(|&s| {
             let (u, r) = (d.stats(Some(s), false), d.stats(Some(s), true));
+            let unconverged = if r.relax_unconverged_force.n > 0 {
+                format!(
+                    " (the others stopped at {} steps with a largest force of {} pN, mean)",
+                    d.relax.max_steps,
+                    text::num(r.relax_unconverged_force.mean, 3)
+                )
+            } else {
+                String::new()
+            };
             format!(
-                "at ×{s} the invalid runs go {} → {}, the work ratio {} → {}, case A's lateral \
-                 strain {} → {}, its peak {} → {} pN (relaxation converged in {})",
+                "at ×{s} relaxation converged in {} uniaxial (free top and bottom) and {} \
+                 biaxial{unconverged}, released {} zJ of potential energy and broke {} bonds \
+                 per run (mean); unrelaxed → relaxed, the invalid runs go {} → {}, the work \
+                 ratio {} → {}, case A's lateral strain {} → {}, its peak {} → {} pN",
+                of_n(r.relax_converged_uni.0, r.relax_converged_uni.1, "run"),
+                of_n(r.relax_converged_bi.0, r.relax_converged_bi.1, "run"),
+                text::num(r.relax_energy_drop.mean, 1),
+                text::num(r.relax_broken.mean, 0),
                 u.invalid,
                 r.invalid,
                 text::num(u.toughening.mean, 3),
@@ -684,16 +710,14 @@ fn relaxation_text(d: &MapData) -> String {
                 pct(r.lateral_a.mean),
                 text::num(u.peak_a.mean, 0),
                 text::num(r.peak_a.mean, 0),
-                of_n(r.relax_converged.0, r.relax_converged.1, "run"),
             )
         })
         .collect();
     format!(
-        "**Relaxation** ({} to a largest node force of {} pN, at most {} steps, grips held) \
-         changes, unrelaxed → relaxed: {}.",
-        relax.method.to_uppercase(),
-        relax.force_tolerance,
-        relax.max_steps,
+        "**Relaxation** ({method} to a largest free force of {} pN, at most {} steps, grips \
+         held): {}.",
+        r.force_tolerance,
+        r.max_steps,
         rows.join("; ")
     )
 }
@@ -846,7 +870,7 @@ fn figures(ctx: &Ctx, d: &MapData) -> Result<()> {
     let mut lateral = Vec::new();
     let mut teeth = Vec::new();
     for relaxed in [false, true] {
-        if relaxed && d.relax.is_err() {
+        if relaxed && !d.has_relaxed() {
             continue;
         }
         let st: Vec<LevelStats> = d
@@ -1029,14 +1053,13 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
     if ctx.seeds.is_some() {
         g.seeds = ctx.seed_list(1, 2);
     }
-    let relax = scenes::engine_relaxes().map(|()| scenes::relax());
+    let relax = scenes::relax();
     let levels: Vec<(Option<f64>, bool)> = std::iter::once((None, false))
         .chain(
             [false, true]
                 .into_iter()
                 .flat_map(|r| g.strengths.iter().map(move |&s| (Some(s), r))),
         )
-        .filter(|(_, r)| !r || relax.is_ok())
         .collect();
     let cases: Vec<Case> = std::iter::once(Case::A)
         .chain(g.sds.iter().map(|&sd| Case::Partial(sd)))
@@ -1045,13 +1068,13 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
     let mut bi = Vec::new();
     let mut numbers: Vec<(f64, VdwNumbers)> = Vec::new();
     for &(strength, relaxed) in &levels {
-        let r = if relaxed { relax.as_ref().ok() } else { None };
+        let r = relaxed.then_some(&relax);
         for &seed in &g.seeds {
             for &case in &cases {
                 let mut sc = s6::scene(case, seed, strength, g.l);
                 sc.output.vtk_times.clear();
                 let run = ctx.run(
-                    job(sc, r),
+                    scenes::with_relax(sc, r),
                     &format!(
                         "uni_{}_{}_seed{seed}",
                         folder(strength, relaxed),
@@ -1072,11 +1095,11 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
                         Case::Partial(sd) => Some(sd),
                     },
                     m: Measure::of(&run),
-                    relax: run.relax.clone(),
+                    relax: run.summary.relax.clone(),
                 });
             }
             let run = ctx.run(
-                job(biaxial(seed, strength, g.l), r),
+                scenes::with_relax(biaxial(seed, strength, g.l), r),
                 &format!("bi_{}_seed{seed}", folder(strength, relaxed)),
             )?;
             bi.push(BiCell::of(&run, strength, relaxed, seed));

@@ -10,7 +10,7 @@
 //! copied instead of run again (S4's vdW run is S2's l = 200 run).
 
 use crate::measures;
-use crate::scenes::Job;
+use crate::scenes;
 use perinet::integrate::driver::{self, RunOptions, Summary};
 use perinet::integrate::Simulation;
 use perinet::io::atomic;
@@ -57,25 +57,6 @@ pub struct ReusedFrom {
     pub from: PathBuf,
     pub engine: String,
     pub note: String,
-}
-
-/// The summary of the relaxation stage (`summary.relax` of a scene with `[relax]`).
-#[allow(non_snake_case)]
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RelaxSummary {
-    pub steps: u64,
-    pub converged: bool,
-    pub max_force_pN: f64,
-    pub energy_start_zJ: f64,
-    pub energy_end_zJ: f64,
-}
-
-/// The part of `summary.json` that holds the relaxation summary. Read on its own, typed, so
-/// that this crate builds against an engine whose `Summary` does not carry it yet.
-#[derive(Deserialize)]
-struct RelaxPart {
-    #[serde(default)]
-    relax: Option<RelaxSummary>,
 }
 
 /// One row of `lateral.csv`: the lateral measure of a uniaxial run at a history row.
@@ -233,8 +214,6 @@ pub struct RunResult {
     pub summary: Summary,
     /// `lateral.csv` for runs loaded along x only.
     pub lateral: Option<Vec<LateralRow>>,
-    /// The relaxation stage's summary, for relaxed runs.
-    pub relax: Option<RelaxSummary>,
     pub origin: Origin,
 }
 
@@ -392,7 +371,7 @@ pub struct Runner {
     pub stale: StalePolicy,
 }
 
-const SHARED: [&str; 3] = [HISTORY_FILE, SUMMARY_FILE, LATERAL_FILE];
+const SHARED: [&str; 4] = [HISTORY_FILE, SUMMARY_FILE, LATERAL_FILE, "relax.csv"];
 
 impl Runner {
     /// A finished run of this engine with the same key under the share roots.
@@ -421,11 +400,11 @@ impl Runner {
         None
     }
 
-    /// Runs `job` into `dir`, or reuses a finished identical run of this engine.
-    pub fn run(&self, job: &Job, dir: &Path, name: &str) -> Result<RunResult> {
-        let text = job.to_toml()?;
-        let key = job.key()?;
-        let uniaxial = job.scene.loading.mode == LoadMode::Uniaxial;
+    /// Runs `scene` into `dir`, or reuses a finished identical run of this engine.
+    pub fn run(&self, scene: &Scene, dir: &Path, name: &str) -> Result<RunResult> {
+        let text = scenes::to_toml(scene)?;
+        let key = scenes::key(scene)?;
+        let uniaxial = scene.loading.mode == LoadMode::Uniaxial;
         let scene_file = dir.join(SCENE_FILE);
         let finished = std::fs::read_to_string(&scene_file).is_ok_and(|t| t == text)
             && dir.join(SUMMARY_FILE).exists()
@@ -442,7 +421,7 @@ impl Runner {
             }
             (Some(why), _) => {
                 eprintln!("note: rerunning {name}: {why}");
-                self.execute(job, dir, name, uniaxial)?;
+                self.execute(scene, dir, name, uniaxial)?;
                 Origin::Rerun(why.clone())
             }
             (None, false) => match self.find_shared(&key, dir) {
@@ -451,14 +430,14 @@ impl Runner {
                     Origin::Copied(src)
                 }
                 None => {
-                    self.execute(job, dir, name, uniaxial)?;
+                    self.execute(scene, dir, name, uniaxial)?;
                     Origin::Ran
                 }
             },
         };
         atomic::write(&scene_file, text.as_bytes())?;
         atomic::write(&dir.join(KEY_FILE), key.as_bytes())?;
-        let result = read_run(dir, name, job.scene.clone(), uniaxial, origin)?;
+        let result = read_run(dir, name, scene.clone(), uniaxial, origin)?;
         if self.verbose {
             eprintln!(
                 "  {name}: {} {:.1} s{}{}",
@@ -471,8 +450,8 @@ impl Runner {
         Ok(result)
     }
 
-    fn execute(&self, job: &Job, dir: &Path, name: &str, uniaxial: bool) -> Result<()> {
-        let loaded = job.load(&dir.join(SCENE_FILE).display().to_string())?;
+    fn execute(&self, scene: &Scene, dir: &Path, name: &str, uniaxial: bool) -> Result<()> {
+        let loaded = scenes::load(scene, &dir.join(SCENE_FILE).display().to_string())?;
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         // A fresh run: nothing of an earlier run in this folder may survive it (frames of
         // other step numbers, a checkpoint of another scene, a note that it was copied).
@@ -480,6 +459,7 @@ impl Runner {
             SUMMARY_FILE,
             REUSED_FILE,
             LATERAL_FILE,
+            "relax.csv",
             "run.pvd",
             "last_good.vtp",
             driver::CHECKPOINT,
@@ -521,7 +501,14 @@ impl Runner {
 fn copy_run(src: &Path, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     // The frames are in `src`; none of an earlier run here may pass for them.
-    let _ = std::fs::remove_file(dir.join("run.pvd"));
+    for f in [
+        "run.pvd",
+        "reused_from.txt",
+        "last_good.vtp",
+        driver::CHECKPOINT,
+    ] {
+        let _ = std::fs::remove_file(dir.join(f));
+    }
     let _ = std::fs::remove_dir_all(dir.join("vtk"));
     for f in SHARED {
         let _ = std::fs::remove_file(dir.join(f));
@@ -532,8 +519,9 @@ fn copy_run(src: &Path, dir: &Path) -> Result<()> {
     let note = ReusedFrom {
         from: src.to_path_buf(),
         engine: ENGINE.to_string(),
-        note: "the same scene (up to its title) ran there on this engine; its history, summary \
-               and lateral measure were copied here, its VTK frames are there"
+        note: "the same scene (up to its title) ran there on this engine; its history, summary, \
+               lateral measure and relaxation history were copied here, its VTK frames are \
+               there"
             .into(),
     };
     let json = serde_json::to_string_pretty(&note).expect("serialises");
@@ -550,10 +538,6 @@ pub fn read_run(
 ) -> Result<RunResult> {
     let summary_file = dir.join(SUMMARY_FILE);
     let summary = Summary::read(&summary_file)?;
-    let relax = std::fs::read_to_string(&summary_file)
-        .ok()
-        .and_then(|t| serde_json::from_str::<RelaxPart>(&t).ok())
-        .and_then(|p| p.relax);
     let history = History::read(&dir.join(HISTORY_FILE))?;
     let lateral = if uniaxial {
         Some(LateralRow::read(&dir.join(LATERAL_FILE))?)
@@ -567,7 +551,6 @@ pub fn read_run(
         history,
         summary,
         lateral,
-        relax,
         origin,
     })
 }

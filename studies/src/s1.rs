@@ -6,7 +6,7 @@
 use crate::framework::{Ctx, Report};
 use crate::paper;
 use crate::plot::{self, Figure, Series};
-use crate::scenes::{self, Job};
+use crate::scenes;
 use crate::text::{pct, table, within};
 use nalgebra::Vector3;
 use perinet::model::Model;
@@ -42,7 +42,7 @@ pub fn fibre_force(base: &Scene, d: f64, dx: f64, shifted: bool) -> Result<f64> 
         }
         st.fibres[1].shift = if shifted { 0.5 * dx } else { 0.0 };
     }
-    let ls = Job::from(s).load(scenes::S1.0)?;
+    let ls = scenes::load(&s, scenes::S1.0)?;
     let mut model = Model::build(&ls)?;
     let x = model.net.x0.clone();
     let mut f = vec![Vector3::zeros(); x.len()];

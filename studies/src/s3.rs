@@ -231,7 +231,7 @@ pub fn page(d: &S3Data) -> (String, String) {
         format!(
             "**Finding.** Over {} valid seeds at l = {l} nm, W({t45:.0} ns) = {} ± {} (95 % \
              interval of the mean, {} of it) and W({t90:.0} ns) = {} ± {} ({}). Like for like \
-             with the paper's three realisations: over all {} triples of seeds the largest \
+             with the paper's three realisations: over {} the largest \
              deviation from the triple's mean has median {} at {t45:.0} ns and {} at \
              {t90:.0} ns; the paper's claim (within {} at 45 ns, {} at 90 ns) holds in {} and \
              {} of the triples, both at once in {}. Ductility W({t90:.0})/W({t45:.0}) = {:.3} \
@@ -245,7 +245,11 @@ pub fn page(d: &S3Data) -> (String, String) {
             sci(n.w90.mean),
             sci(n.w90.ci95),
             pct(n.w90.ci95 / n.w90.mean),
-            n.triples45.count,
+            if n.triples45.count == 1 {
+                "the one triple of seeds".to_string()
+            } else {
+                format!("all {} triples of seeds", n.triples45.count)
+            },
             pct(n.triples45.median),
             pct(n.triples90.median),
             pct(paper::S3_CLAIM[0]),

@@ -12,7 +12,7 @@ use crate::measures::sawtooth_peaks;
 use crate::paper;
 use crate::plot::{self, Figure, Mark, Series};
 use crate::run::{RunResult, VdwNumbers};
-use crate::scenes::{self, Job, QUICK_L};
+use crate::scenes::{self, QUICK_L};
 use crate::stats::Spread;
 use crate::text::{self, force_unit, of_n, table, Cmp};
 use perinet::measure::RunChecks;
@@ -64,6 +64,9 @@ pub fn scene(case: Case, seed: u64, strength: Option<f64>, l: f64) -> Scene {
     );
     s
 }
+
+/// The vdW strength of S6's runs with vdW (the SPEC's α = β = 1).
+pub const STRENGTH: f64 = 1.0;
 
 /// Saw-tooth threshold: a peak counts when the force rose and then fell by this fraction of
 /// the run's peak force around it.
@@ -208,7 +211,7 @@ pub fn orderings_text(label: &str, o: &Orderings, vdw: bool) -> String {
 /// Per seed: the runs of A, B, C.
 pub type AbcRuns = Vec<[RunResult; 3]>;
 
-/// Runs A, B, C for the seeds at one vdW strength, optionally relaxed.
+/// Runs A, B, C for the seeds at one vdW strength.
 pub fn run_abc(
     ctx: &mut Ctx,
     seeds: &[u64],
@@ -221,7 +224,7 @@ pub fn run_abc(
         let mut one = Vec::new();
         for case in cases {
             one.push(ctx.run(
-                Job::from(scene(case, seed, strength, l)),
+                scene(case, seed, strength, l),
                 &run_name(case, seed, strength),
             )?);
         }
@@ -400,7 +403,7 @@ pub fn page(d: &S6Data) -> (String, String) {
     );
     let page = format!(
         "Uniaxial stretch at v0 = 3 nm/ns of the RVE network (l = {} nm) for seeds {}, cases \
-         A, B, C (`scenes/s6_case_{{a,b,c}}.toml`), with vdW at strength 1 and without. A, B, \
+         A, B, C (`scenes/s6_case_{{a,b,c}}.toml`), with vdW at strength {STRENGTH} and without. A, B, \
          C of a seed share the network, B and C the crosslink map and each crossover's normal \
          draw z. Peak force = the engine's peak of F_x across x = 0; work = paper Eq. 8 at the \
          end of the run; saw-tooth peaks = maxima of the smoothed force with a rise and a fall \
@@ -439,7 +442,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
     let seeds = ctx.seed_list(2, 5);
     let l = if ctx.quick { QUICK_L } else { scenes::PAPER_L };
     let cases = [Case::A, Case::B, Case::C];
-    let on_runs = run_abc(ctx, &seeds, Some(1.0), l, cases)?;
+    let on_runs = run_abc(ctx, &seeds, Some(STRENGTH), l, cases)?;
     let off_runs = run_abc(ctx, &seeds, None, l, cases)?;
     let measure = |rs: &AbcRuns| -> Vec<[Measure; 3]> {
         rs.iter()

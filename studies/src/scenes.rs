@@ -1,7 +1,7 @@
 //! The base scenes of the studies (the files under `scenes/`, embedded so that
 //! `perinet-study` works from any folder), the overrides that make scene families from them
-//! (seed, cut size, vdW strength, crosslink map and spread, the reduced `--quick` versions),
-//! and a [`Job`]: a scene plus, optionally, the relaxation stage it starts with.
+//! (seed, cut size, vdW strength, crosslink map and spread, the relaxation stage, the reduced
+//! `--quick` versions).
 
 use perinet::scene::{LoadedScene, NetworkSource, Scene};
 use perinet::{Error, Result};
@@ -92,83 +92,30 @@ pub fn set_crosslinks(scene: &mut Scene, fraction: f64, sd_rel: f64) {
     x.critical_strain_sd = sd_rel * sc;
 }
 
-/// The relaxation stage a study asks for: the engine's top-level `[relax]` section (FIRE with
-/// the grips held, to a force tolerance), written into the run's scene.
-#[allow(non_snake_case)]
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Relax {
-    pub method: String,
-    /// Largest node force at which the stage stops (pN).
-    pub force_tolerance: f64,
-    pub max_steps: u64,
-}
+pub use perinet::integrate::relax::Relax;
 
-/// The relaxation of the map's relaxed runs.
+/// The relaxation of the map's relaxed runs: the engine's `[relax]` with its defaults (FIRE,
+/// grips held, to its force tolerance).
 pub fn relax() -> Relax {
-    Relax {
-        method: "fire".into(),
-        force_tolerance: 1.0,
-        max_steps: 20_000,
-    }
+    Relax::default()
 }
 
-/// What a study runs: a scene and, optionally, a relaxation stage before the loading.
-#[derive(Debug, Clone)]
-pub struct Job {
-    pub scene: Scene,
-    pub relax: Option<Relax>,
+/// `scene` with the relaxation stage `relax` before its loading (None: none).
+pub fn with_relax(mut scene: Scene, relax: Option<&Relax>) -> Scene {
+    scene.relax = relax.cloned();
+    scene
 }
 
-impl From<Scene> for Job {
-    fn from(scene: Scene) -> Self {
-        Job { scene, relax: None }
-    }
+/// The key of two runs that compute the same thing: the scene file without its title.
+pub fn key(scene: &Scene) -> Result<String> {
+    let mut s = scene.clone();
+    s.title.clear();
+    to_toml(&s)
 }
 
-impl Job {
-    pub fn relaxed(scene: Scene, relax: Relax) -> Self {
-        Job {
-            scene,
-            relax: Some(relax),
-        }
-    }
-
-    /// The scene file of the run: the scene, plus its `[relax]` section when it has one.
-    pub fn to_toml(&self) -> Result<String> {
-        let Some(r) = &self.relax else {
-            return to_toml(&self.scene);
-        };
-        let bad =
-            |e: &dyn std::fmt::Display| Error::Other(format!("scene does not serialise: {e}"));
-        let mut v = toml::Value::try_from(&self.scene).map_err(|e| bad(&e))?;
-        let relax = toml::Value::try_from(r).map_err(|e| bad(&e))?;
-        if let toml::Value::Table(t) = &mut v {
-            t.insert("relax".into(), relax);
-        }
-        toml::to_string(&v).map_err(|e| bad(&e))
-    }
-
-    /// The key of two runs that compute the same thing: the scene file without its title.
-    pub fn key(&self) -> Result<String> {
-        let mut j = self.clone();
-        j.scene.title.clear();
-        j.to_toml()
-    }
-
-    /// The scene as the engine loads it; `name` labels it in errors.
-    pub fn load(&self, name: &str) -> Result<LoadedScene> {
-        LoadedScene::from_str(&self.to_toml()?, Path::new(name))
-    }
-}
-
-/// Whether this engine knows the `[relax]` stage; Err holds its own words when it does not.
-pub fn engine_relaxes() -> std::result::Result<(), String> {
-    let mut s = base(S5_NOVDW);
-    resize(&mut s, 40.0);
-    Job::relaxed(s, relax())
-        .load("<relax probe>")
-        .map(|_| ())
-        .map_err(|e| e.to_string())
+/// The scene as the engine loads it (validated); `name` labels it in errors.
+pub fn load(scene: &Scene, name: &str) -> Result<LoadedScene> {
+    LoadedScene::from_str(&to_toml(scene)?, Path::new(name))
 }
 
 #[cfg(test)]
@@ -179,7 +126,7 @@ mod tests {
     fn base_scenes_parse_and_round_trip() {
         for s in [S1, S2, S4, S5_VDW, S5_NOVDW, S6_A, S6_B, S6_C] {
             let sc = base(s);
-            let again = Job::from(sc.clone()).load(s.0).expect("round trip");
+            let again = load(&sc, s.0).expect("round trip");
             assert_eq!(to_toml(&again.scene).unwrap(), to_toml(&sc).unwrap());
         }
     }
@@ -194,15 +141,15 @@ mod tests {
     }
 
     #[test]
-    fn a_relaxed_job_writes_its_section_and_keys_apart() {
+    fn a_relaxed_scene_writes_its_section_and_keys_apart() {
         let s = base(S5_VDW);
-        let plain = Job::from(s.clone());
-        let relaxed = Job::relaxed(s, relax());
-        let text = relaxed.to_toml().unwrap();
+        let relaxed = with_relax(s.clone(), Some(&relax()));
+        let text = to_toml(&relaxed).unwrap();
         assert!(
             text.contains("[relax]") && text.contains("method = \"fire\""),
             "{text}"
         );
-        assert_ne!(plain.key().unwrap(), relaxed.key().unwrap());
+        assert_ne!(key(&s).unwrap(), key(&relaxed).unwrap());
+        assert!(load(&relaxed, "relaxed").unwrap().scene.relax.is_some());
     }
 }

@@ -3,6 +3,7 @@
 //! page say so, in the numbers it was given; a run that fails its checks must be marked and
 //! left out of the findings.
 
+use perinet::integrate::relax::RelaxSummary;
 use perinet::measure::{History, RunChecks};
 use perinet_studies::accuracy::{Estimate, Setting};
 use perinet_studies::map::{self, BiCell, MapData, UniCell};
@@ -88,7 +89,7 @@ fn map_data(works: [f64; 3], lateral10: f64, abc10: bool, bi10: RunChecks) -> Ma
         uni,
         bi,
         variants: vec![],
-        relax: Err("unknown field `relax`".into()),
+        relax: scenes::relax(),
     }
 }
 
@@ -115,10 +116,7 @@ fn the_map_says_toughening_where_the_data_toughen_and_not_elsewhere() {
         tough.contains("vdW adds more than 2 points of contraction at ×10"),
         "{tough}"
     );
-    assert!(
-        tough.contains("No relaxed runs") && tough.contains("unknown field `relax`"),
-        "{tough}"
-    );
+    assert!(tough.contains("No relaxed runs in this map"), "{tough}");
 
     let (_, weak) = map::page(&map_data([100.0, 98.0, 60.0], -0.10, false, ok()));
     assert!(
@@ -151,7 +149,6 @@ fn the_map_rests_no_finding_on_an_invalid_run() {
 #[test]
 fn the_map_says_what_relaxation_changes() {
     let mut d = map_data([100.0, 103.0, 60.0], -0.10, false, bad());
-    d.relax = Ok(scenes::relax());
     let mut relaxed: Vec<BiCell> =
         d.bi.iter()
             .filter(|c| c.strength.is_some())
@@ -162,12 +159,25 @@ fn the_map_says_what_relaxation_changes() {
         c.checks = ok();
         c.work_end_zJ = 130.0;
         c.name.push_str("_relaxed");
+        c.relax = Some(RelaxSummary {
+            steps: 100,
+            converged: true,
+            max_force_pN: 0.005,
+            energy_start_zJ: 10.0,
+            energy_end_zJ: 4.0,
+            broken_bonds: 2,
+            wall_s: 0.1,
+        });
     }
     d.bi.extend(relaxed);
     let (_, f) = map::page(&d);
     assert!(f.contains("**Toughening (relaxed).** vdW raises the biaxial work by more than 10.0 % at ×1 and ×10"), "{f}");
     assert!(
-        f.contains("at ×10 the invalid runs go 1 → 0, the work ratio n/a → 1.300"),
+        f.contains(
+            "at ×10 relaxation converged in 0 of 0 runs uniaxial (free top and bottom) and 1 of \
+             1 run biaxial, released 6.0 zJ of potential energy and broke 2 bonds per run \
+             (mean); unrelaxed → relaxed, the invalid runs go 1 → 0, the work ratio n/a → 1.300"
+        ),
         "{f}"
     );
 }

@@ -3,15 +3,16 @@
 //! named their engine, is rerun with a note or refused, and a sibling study's identical run
 //! from another engine is never copied.
 
+use perinet::scene::Scene;
 use perinet_studies::run::{Origin, Runner, StalePolicy};
-use perinet_studies::scenes::{self, Job};
+use perinet_studies::scenes;
 
-/// A small uniaxial job (l = 40 nm, no vdW): a fraction of a second.
-fn job() -> Job {
+/// A small uniaxial scene (l = 40 nm, no vdW): a fraction of a second.
+fn job() -> Scene {
     let mut s = scenes::base(scenes::S5_NOVDW);
     scenes::resize(&mut s, 40.0);
     s.output.vtk = false;
-    s.into()
+    s
 }
 
 /// Rewrites the engine named in a run folder's summary (None: removes the field).

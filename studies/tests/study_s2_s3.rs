@@ -106,7 +106,10 @@ fn s2_and_s3_quick() {
             "{finding}"
         );
         assert!(
-            finding.contains(&format!("over all {} triples", n.triples45.count)),
+            finding.contains(&format!(
+                "has median {} at",
+                perinet_studies::text::pct(n.triples45.median)
+            )),
             "{finding}"
         );
     } else {

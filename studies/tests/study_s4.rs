@@ -15,7 +15,7 @@ fn run(dir: &std::path::Path, strength: Option<f64>) -> RunResult {
     s.output.vtk = false;
     let name = format!("{strength:?}");
     let r = Runner::default()
-        .run(&s.into(), &dir.join(&name), &name)
+        .run(&s, &dir.join(&name), &name)
         .expect("run");
     assert!(r.summary.stopped.is_none(), "{name} stopped");
     assert_eq!(r.summary.engine, perinet::ENGINE);
