@@ -305,7 +305,9 @@ fn run_all(opts: &StudyOptions) -> Result<Vec<Outcome>> {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         if dir.is_dir() && !StudyName::EACH.iter().any(|s| s.as_str() == name) {
-            if let Some(o) = read_outcome(&dir)? {
+            if let Some(mut o) = read_outcome(&dir)? {
+                // The page is found by its folder (e.g. s3_l80 holds an S3).
+                o.study = name;
                 out.push(o);
             }
         }

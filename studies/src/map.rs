@@ -650,10 +650,14 @@ pub fn findings(d: &MapData) -> String {
         .map(|&(s, r)| d.stats(s, r))
         .filter(|s| s.after_mean.n > 0)
         .map(|s| {
+            let vdw = if s.after_vdw.n > 0 {
+                format!(" (vdW part {:.0})", s.after_vdw.mean)
+            } else {
+                String::new()
+            };
             format!(
-                "{:.0} pN (vdW part {:.0}) at {}",
+                "{:.0} pN{vdw} at {}",
                 s.after_mean.mean,
-                s.after_vdw.mean,
                 level_label(s.strength, s.relaxed)
             )
         })
@@ -694,12 +698,14 @@ fn relaxation_text(d: &MapData) -> String {
                 String::new()
             };
             format!(
-                "at ×{s} relaxation converged in {} uniaxial (free top and bottom) and {} \
-                 biaxial{unconverged}, released {} zJ of potential energy and broke {} bonds \
+                "at ×{s} relaxation converged in {} of the {} uniaxial runs (free top and \
+                 bottom) and {} of the {} biaxial{unconverged}, released {} zJ of potential energy and broke {} bonds \
                  per run (mean); unrelaxed → relaxed, the invalid runs go {} → {}, the work \
                  ratio {} → {}, case A's lateral strain {} → {}, its peak {} → {} pN",
-                of_n(r.relax_converged_uni.0, r.relax_converged_uni.1, "run"),
-                of_n(r.relax_converged_bi.0, r.relax_converged_bi.1, "run"),
+                r.relax_converged_uni.0,
+                r.relax_converged_uni.1,
+                r.relax_converged_bi.0,
+                r.relax_converged_bi.1,
                 text::num(r.relax_energy_drop.mean, 1),
                 text::num(r.relax_broken.mean, 0),
                 u.invalid,

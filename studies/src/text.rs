@@ -163,6 +163,15 @@ pub fn failed_kinds(c: &RunChecks) -> Vec<&'static str> {
     if c.non_finite {
         why.push("non-finite");
     }
+    // The engine may fail a run for a reason without a flag (e.g. a relaxation that did not
+    // converge): name it by its message's kind.
+    if c.failed.len() > why.len() {
+        why.push(if c.failed.iter().any(|f| f.contains("relaxation")) {
+            "relaxation did not converge"
+        } else {
+            "another check (see checks.failed)"
+        });
+    }
     why
 }
 

@@ -174,8 +174,8 @@ fn the_map_says_what_relaxation_changes() {
     assert!(f.contains("**Toughening (relaxed).** vdW raises the biaxial work by more than 10.0 % at ×1 and ×10"), "{f}");
     assert!(
         f.contains(
-            "at ×10 relaxation converged in 0 of 0 runs uniaxial (free top and bottom) and 1 of \
-             1 run biaxial, released 6.0 zJ of potential energy and broke 2 bonds per run \
+            "at ×10 relaxation converged in 0 of the 0 uniaxial runs (free top and bottom) and 1 \
+             of the 1 biaxial, released 6.0 zJ of potential energy and broke 2 bonds per run \
              (mean); unrelaxed → relaxed, the invalid runs go 1 → 0, the work ratio n/a → 1.300"
         ),
         "{f}"
