@@ -181,6 +181,14 @@ pub enum Basis {
 }
 
 impl Basis {
+    /// The reference's own estimated error (zero for an extrapolation or an exact setting).
+    pub fn own_error(&self) -> f64 {
+        match self {
+            Basis::Finest { own_error, .. } if own_error.is_finite() => *own_error,
+            _ => 0.0,
+        }
+    }
+
     fn describe(&self) -> String {
         match self {
             Basis::Extrapolated { from, order } => format!(
@@ -654,7 +662,13 @@ pub fn measure_all(quick: bool) -> Result<AccuracyData> {
     let carried: Vec<(String, f64, f64)> = results
         .iter()
         .filter(|k| k.carried)
-        .filter_map(|k| Some((k.name.clone(), k.default_peak_error?, k.default_work_error?)))
+        .filter_map(|k| {
+            Some((
+                k.name.clone(),
+                k.default_peak_error? + k.peak_basis.own_error(),
+                k.default_work_error? + k.work_basis.own_error(),
+            ))
+        })
         .collect();
     let estimate = Estimate {
         engine: ENGINE.into(),
@@ -911,7 +925,9 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
         .collect();
     let _ = writeln!(
         s,
-        "\n## The studies' discretisation error\n\n{}\n{finding}",
+        "\n## The studies' discretisation error\n\nThe default setting's error under \
+         each knob, plus the reference's own error where the reference is the finest setting:\n\n\
+         {}\n{finding}",
         table(
             &[
                 "knob",

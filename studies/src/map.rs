@@ -13,6 +13,7 @@
 //! The x axis is the dimensionless strength number of the engine's report (adhesion energy
 //! per length of two touching fibres over the fracture energy per length ½ E A s_c²).
 
+use crate::accuracy::{Estimate, Of};
 use crate::framework::{Ctx, Report};
 use crate::measures::AfterFailure;
 use crate::plot::{self, Figure, Heatmap, Series};
@@ -197,6 +198,8 @@ pub struct MapData {
     pub variants: Vec<VariantCell>,
     /// The relaxation stage of the relaxed runs.
     pub relax: Relax,
+    /// The default settings' discretisation error, when the accuracy study has run.
+    pub accuracy: Option<Estimate>,
 }
 
 /// What the page reports of one level (a strength, or no vdW; relaxed or not).
@@ -379,6 +382,15 @@ fn level_label(strength: Option<f64>, relaxed: bool) -> String {
         (None, _) => "off".into(),
         (Some(s), false) => format!("×{s}"),
         (Some(s), true) => format!("×{s} relaxed"),
+    }
+}
+
+/// A mean over seeds with its discretisation interval (the sd over seeds is in the text).
+fn pm_cell(e: Option<&Estimate>, s: &Spread, q: Of, digits: usize) -> String {
+    if s.n == 0 {
+        "—".into()
+    } else {
+        Estimate::pm(e, s.mean, q, digits)
     }
 }
 
@@ -738,8 +750,8 @@ pub fn page(d: &MapData) -> (String, String) {
             vec![
                 level_label(s, r),
                 st.number.map_or("off".into(), |n| format!("{n:.1e}")),
-                mean_cell(&st.peak_a, 1),
-                mean_cell(&st.work_a, 0),
+                pm_cell(d.accuracy.as_ref(), &st.peak_a, Of::Peak, 1),
+                pm_cell(d.accuracy.as_ref(), &st.work_a, Of::Work, 0),
                 pct(st.lateral_a.mean),
                 format!("{}/{}", st.abc.0, st.abc.1),
                 mean_cell(&st.peak_c_over_b, 3),
@@ -818,8 +830,8 @@ pub fn page(d: &MapData) -> (String, String) {
          stage; the runs without vdW need no relaxation and are the reference of both. Run \
          folders `uni_*`, `bi_*` (`*_relaxed`). Means ± sd over seeds with valid runs.\n\n\
          {}{finding}\n\n\
-         {}\n\
-         Columns: peak and work of case A, A's lateral strain at the end, seeds with A < B < C, \
+         {}\n{}\n\n\
+         Columns: peak and work of case A (mean over valid seeds), A's lateral strain at the end, seeds with A < B < C, \
          C/B of the peak, saw-tooth peaks of A, B and C, biaxial W / W(no vdW), vdW's largest \
          share of the biaxial F_x up to the peak, mean biaxial F_x after failure, invalid \
          runs.\n\n\
@@ -855,6 +867,7 @@ pub fn page(d: &MapData) -> (String, String) {
             ],
             &rows
         ),
+        Estimate::note(d.accuracy.as_ref()),
         table(
             &[
                 "variant",
@@ -1156,6 +1169,7 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
         bi,
         variants,
         relax,
+        accuracy: ctx.accuracy.clone(),
     };
     figures(ctx, &data)?;
     let (page, finding) = page(&data);

@@ -90,6 +90,7 @@ fn map_data(works: [f64; 3], lateral10: f64, abc10: bool, bi10: RunChecks) -> Ma
         bi,
         variants: vec![],
         relax: scenes::relax(),
+        accuracy: None,
     }
 }
 
