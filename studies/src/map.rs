@@ -535,6 +535,17 @@ pub fn findings(d: &MapData) -> String {
             .iter()
             .chain(if relaxed { None } else { Some(&off) })
             .fold((0, 0), |a, s| (a.0 + s.abc.0, a.1 + s.abc.1));
+        let ba: Vec<String> = std::iter::once(&off)
+            .chain(st.iter())
+            .filter(|s| s.peak_b_over_a.n > 0)
+            .map(|s| {
+                format!(
+                    "{:.3} ({})",
+                    s.peak_b_over_a.mean,
+                    level_label(s.strength, false)
+                )
+            })
+            .collect();
         let cb: Vec<String> = std::iter::once(&off)
             .chain(st.iter())
             .filter(|s| s.peak_c_over_b.n > 0)
@@ -564,8 +575,13 @@ pub fn findings(d: &MapData) -> String {
             .collect();
         out.push(format!(
             "**A < B < C ({which}).** The paper's ordering of the peak force holds in {abc} of \
-             {cells} (strength, seed) cells with A, B and C valid. C/B of the peak: {}; saw-tooth \
-             peaks of C (mean): {}; runs with more than their main peak at {}.",
+             {cells} (strength, seed) cells with A, B and C valid. B/A of the peak: {}; C/B: {}; \
+             saw-tooth peaks of C (mean): {}; runs with more than their main peak at {}.",
+            if ba.is_empty() {
+                "n/a".into()
+            } else {
+                ba.join(", ")
+            },
             if cb.is_empty() {
                 "n/a".into()
             } else {
