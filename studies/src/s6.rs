@@ -380,7 +380,7 @@ pub fn page(d: &S6Data) -> (String, String) {
         });
         format!(
             " With vdW, C breaks {:.0} crosslinks per run against B's {:.0}: {}; C has {} \
-             saw-tooth peaks than B ({:.1} vs {:.1}) and its peak is {:.3} × B's{number}.",
+             saw-tooth peaks {} B ({:.1} vs {:.1}) and its peak is {:.3} × B's{number}.",
             broken[2].mean,
             broken[1].mean,
             more.word(
@@ -389,6 +389,7 @@ pub fn page(d: &S6Data) -> (String, String) {
                 "about as many"
             ),
             peaks.word("more", "fewer", "as many"),
+            peaks.word("than", "than", "as"),
             o_on.teeth[2].mean,
             o_on.teeth[1].mean,
             o_on.peak_c_over_b.mean,
