@@ -1,49 +1,30 @@
 //! The base scenes of the studies (the files under `scenes/`, embedded so that
-//! `perinet study` works from any folder) and the overrides that make scene families from
-//! them: seed, cut size, vdW strength, crosslink map and spread, and the reduced (`--quick`)
-//! versions.
+//! `perinet-study` works from any folder), the overrides that make scene families from them
+//! (seed, cut size, vdW strength, crosslink map and spread, the relaxation stage, the reduced
+//! `--quick` versions).
 
-use crate::error::{Error, Result};
-use crate::scene::{LoadedScene, NetworkSource, Scene};
+use perinet::scene::{LoadedScene, NetworkSource, Scene};
+use perinet::{Error, Result};
 use std::path::Path;
 
-pub const S1: (&str, &str) = (
-    "scenes/s1_vdw_convergence.toml",
-    include_str!("../../scenes/s1_vdw_convergence.toml"),
-);
-pub const S2: (&str, &str) = (
-    "scenes/s2_biaxial_vdw.toml",
-    include_str!("../../scenes/s2_biaxial_vdw.toml"),
-);
-pub const S4: (&str, &str) = (
-    "scenes/s4_biaxial_novdw.toml",
-    include_str!("../../scenes/s4_biaxial_novdw.toml"),
-);
-pub const S5_VDW: (&str, &str) = (
-    "scenes/s5_uniaxial_vdw.toml",
-    include_str!("../../scenes/s5_uniaxial_vdw.toml"),
-);
-pub const S5_NOVDW: (&str, &str) = (
-    "scenes/s5_uniaxial_novdw.toml",
-    include_str!("../../scenes/s5_uniaxial_novdw.toml"),
-);
-pub const S6_A: (&str, &str) = (
-    "scenes/s6_case_a.toml",
-    include_str!("../../scenes/s6_case_a.toml"),
-);
-pub const S6_B: (&str, &str) = (
-    "scenes/s6_case_b.toml",
-    include_str!("../../scenes/s6_case_b.toml"),
-);
-pub const S6_C: (&str, &str) = (
-    "scenes/s6_case_c.toml",
-    include_str!("../../scenes/s6_case_c.toml"),
-);
+macro_rules! base_scene {
+    ($name:ident, $file:literal) => {
+        pub const $name: (&str, &str) = ($file, include_str!(concat!("../../", $file)));
+    };
+}
+base_scene!(S1, "scenes/s1_vdw_convergence.toml");
+base_scene!(S2, "scenes/s2_biaxial_vdw.toml");
+base_scene!(S4, "scenes/s4_biaxial_novdw.toml");
+base_scene!(S5_VDW, "scenes/s5_uniaxial_vdw.toml");
+base_scene!(S5_NOVDW, "scenes/s5_uniaxial_novdw.toml");
+base_scene!(S6_A, "scenes/s6_case_a.toml");
+base_scene!(S6_B, "scenes/s6_case_b.toml");
+base_scene!(S6_C, "scenes/s6_case_c.toml");
 
 /// Grip width of the paper's runs (nm): strain = 2 v0 t / (2 l − 2 w).
 const GRIP: f64 = 30.0;
 /// Half-width of the paper's RVE (nm).
-pub const PAPER_L: f64 = 200.0;
+pub const PAPER_L: f64 = crate::paper::RVE_L;
 /// Half-width of the reduced networks of `--quick` and the tests (nm).
 pub const QUICK_L: f64 = 80.0;
 
@@ -52,12 +33,6 @@ pub fn base(which: (&str, &str)) -> Scene {
     LoadedScene::from_str(which.1, Path::new(which.0))
         .unwrap_or_else(|e| panic!("built-in scene {} is invalid: {e}", which.0))
         .scene
-}
-
-/// Validates a scene built in code; `name` labels it in errors.
-pub fn load(scene: &Scene, name: &str) -> Result<LoadedScene> {
-    let text = to_toml(scene)?;
-    LoadedScene::from_str(&text, Path::new(name))
 }
 
 pub fn to_toml(scene: &Scene) -> Result<String> {
@@ -117,6 +92,32 @@ pub fn set_crosslinks(scene: &mut Scene, fraction: f64, sd_rel: f64) {
     x.critical_strain_sd = sd_rel * sc;
 }
 
+pub use perinet::integrate::relax::Relax;
+
+/// The relaxation of the map's relaxed runs: the engine's `[relax]` with its defaults (FIRE,
+/// grips held, to its force tolerance).
+pub fn relax() -> Relax {
+    Relax::default()
+}
+
+/// `scene` with the relaxation stage `relax` before its loading (None: none).
+pub fn with_relax(mut scene: Scene, relax: Option<&Relax>) -> Scene {
+    scene.relax = relax.cloned();
+    scene
+}
+
+/// The key of two runs that compute the same thing: the scene file without its title.
+pub fn key(scene: &Scene) -> Result<String> {
+    let mut s = scene.clone();
+    s.title.clear();
+    to_toml(&s)
+}
+
+/// The scene as the engine loads it (validated); `name` labels it in errors.
+pub fn load(scene: &Scene, name: &str) -> Result<LoadedScene> {
+    LoadedScene::from_str(&to_toml(scene)?, Path::new(name))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,5 +138,18 @@ mod tests {
         // 30 ns at l = 200 is 52.9 % strain; the resized duration reaches the same strain.
         let strain = 2.0 * 3.0 * s.run.duration / effective_length(80.0);
         assert!((strain - 2.0 * 3.0 * 30.0 / 340.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_relaxed_scene_writes_its_section_and_keys_apart() {
+        let s = base(S5_VDW);
+        let relaxed = with_relax(s.clone(), Some(&relax()));
+        let text = to_toml(&relaxed).unwrap();
+        assert!(
+            text.contains("[relax]") && text.contains("method = \"fire\""),
+            "{text}"
+        );
+        assert_ne!(key(&s).unwrap(), key(&relaxed).unwrap());
+        assert!(load(&relaxed, "relaxed").unwrap().scene.relax.is_some());
     }
 }
