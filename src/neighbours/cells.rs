@@ -1,30 +1,77 @@
-//! A cell list for the per-step neighbour search: nodes binned by a counting sort into cubic
-//! cells, so every node within the search radius of a point lies in the block of cells
-//! around the point's cell that the radius spans. Building it is O(N) and allocation-light,
-//! which is what a Verlet list rebuilt every few steps needs; the kd-tree (`PointIndex`) stays
-//! the tool for one-off static queries (bonds within the horizon, crossovers).
+//! A cell list for the per-step neighbour search: nodes sorted by the key of their cubic
+//! cell, so every node within the search radius of a point lies in the block of cells
+//! around the point's cell that the radius spans. Only occupied cells are stored (a sorted
+//! array of keys, and a hash map from each row of cells to its run in that array), so the
+//! cost is O(N log N) in the nodes whatever the box: after fracture, debris flying apart
+//! spreads a few thousand nodes over a box a thousand times the specimen's area, where a
+//! dense grid must either coarsen its cells (more candidates per search) or hold mostly
+//! empty ones. The kd-tree (`PointIndex`) stays the tool for one-off static queries (bonds
+//! within the horizon, crossovers).
 //!
 //! Candidates come back in the order the cells are visited, a function of the positions
 //! alone.
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
+use rustc_hash::FxHashMap;
 
-/// Most cells a list may use, per node: a network whose debris has flown far apart gets
-/// coarser cells rather than a grid that does not fit in memory.
-const CELLS_PER_NODE: usize = 8;
+/// Bits of a cell coordinate in a key: a box more than 2^21 cells wide along an axis gets
+/// wider cells.
+const BITS: u32 = 21;
+const MAX_COORD: u64 = (1 << BITS) - 1;
 
 /// Nodes binned into cells.
 pub struct CellList {
     lo: Vector3<f64>,
-    /// Inverse cell width (1/nm), the grid's extent in cells, and how many cells either side
-    /// of a point's own cell a search visits (the radius in cells, rounded up).
+    /// Inverse cell width (1/nm), and how many cells either side of a point's own cell a
+    /// search visits (the radius in cells, rounded up).
     inv: f64,
-    dims: [usize; 3],
-    reach: usize,
-    /// Node indices sorted by cell (stable: increasing within a cell), and each cell's range.
+    reach: u64,
+    /// Node indices sorted by cell key, increasing within a cell.
     order: Vec<u32>,
+    /// The occupied cells in increasing key, each with the start of its nodes in `order`,
+    /// and one more start (the end).
+    keys: Vec<u64>,
     start: Vec<u32>,
+    /// Largest cell coordinate of any node, per axis (searches clamp to it).
+    top: [u64; 3],
+    /// Each occupied row of cells (fixed y, z) and its run of cells in `keys`.
+    rows: RowIndex,
+}
+
+/// Where a row of cells (fixed y, z) has its run of cells in `keys`: a table over every
+/// (y, z) of the box while that is small against the nodes (a thin network, the common
+/// case: the lookup is an index), else a hash map of the occupied rows (debris spread over a
+/// box far larger than the specimen).
+enum RowIndex {
+    Table { ny: u64, runs: Vec<(u32, u32)> },
+    Map(FxHashMap<u64, (u32, u32)>),
+}
+
+/// Rows per node up to which [`RowIndex::Table`] is used.
+const TABLE_ROWS_PER_NODE: u64 = 4;
+
+impl RowIndex {
+    #[inline]
+    fn get(&self, y: u64, z: u64) -> Option<(u32, u32)> {
+        match self {
+            RowIndex::Table { ny, runs } => {
+                let r = runs[(z * ny + y) as usize];
+                (r.0 < r.1).then_some(r)
+            }
+            RowIndex::Map(m) => m.get(&row_key(y, z)).copied(),
+        }
+    }
+}
+
+#[inline]
+fn key(c: [u64; 3]) -> u64 {
+    (c[2] << (2 * BITS)) | (c[1] << BITS) | c[0]
+}
+
+#[inline]
+fn row_key(y: u64, z: u64) -> u64 {
+    (z << BITS) | y
 }
 
 impl CellList {
@@ -55,61 +102,86 @@ impl CellList {
         } else {
             (lo, hi)
         };
-        let span = hi - lo;
+        let span = (hi - lo).max();
         let split = split.max(1);
         let mut width = (radius / split as f64).max(f64::MIN_POSITIVE);
-        let limit = (CELLS_PER_NODE * x.len()).max(27) as f64;
-        let cells = |w: f64| (0..3).map(|k| (span[k] / w).floor() + 1.0).product::<f64>();
-        while cells(width) > limit {
-            width *= 1.25;
+        while span / width >= MAX_COORD as f64 {
+            width *= 2.0;
         }
-        let dims = [0, 1, 2].map(|k| (span[k] / width).floor() as usize + 1);
         let inv = 1.0 / width;
         let mut list = CellList {
             lo,
             inv,
-            dims,
-            reach: (radius * inv).ceil().max(1.0) as usize,
+            reach: (radius * inv).ceil().max(1.0) as u64,
             order: Vec::new(),
+            keys: Vec::new(),
             start: Vec::new(),
+            top: [0; 3],
+            rows: RowIndex::Map(FxHashMap::default()),
         };
         list.sort(x);
         list
     }
 
-    /// Cell coordinates of a point (clamped to the grid).
+    /// Cell coordinates of a point (clamped to the key's range).
     #[inline]
-    fn coords(&self, p: &Vector3<f64>) -> [usize; 3] {
-        [0, 1, 2].map(|k| (((p[k] - self.lo[k]) * self.inv) as usize).min(self.dims[k] - 1))
+    fn coords(&self, p: &Vector3<f64>) -> [u64; 3] {
+        [0, 1, 2].map(|k| (((p[k] - self.lo[k]) * self.inv).max(0.0) as u64).min(MAX_COORD))
     }
 
-    #[inline]
-    fn index(&self, c: [usize; 3]) -> usize {
-        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
-    }
-
-    /// Counting sort of the nodes by cell, stable.
+    /// Sorts the nodes by cell key and indexes the occupied cells and rows.
     fn sort(&mut self, x: &[Vector3<f64>]) {
-        let n_cells = self.dims.iter().product::<usize>();
-        let cell: Vec<u32> = x
+        let mut keyed: Vec<(u64, u32)> = x
             .par_iter()
             .with_min_len(4096)
-            .map(|p| self.index(self.coords(p)) as u32)
+            .enumerate()
+            .map(|(i, p)| (key(self.coords(p)), i as u32))
             .collect();
-        let mut start = vec![0u32; n_cells + 1];
-        for &c in &cell {
-            start[c as usize + 1] += 1;
+        keyed.par_sort_unstable();
+        self.order = keyed.iter().map(|e| e.1).collect();
+        let (mut keys, mut start) = (Vec::new(), Vec::new());
+        for (i, &(k, _)) in keyed.iter().enumerate() {
+            if keys.last() != Some(&k) {
+                keys.push(k);
+                start.push(i as u32);
+            }
         }
-        for c in 0..n_cells {
-            start[c + 1] += start[c];
+        start.push(keyed.len() as u32);
+        let mut top = [0u64; 3];
+        for &k in &keys {
+            let c = [k & MAX_COORD, (k >> BITS) & MAX_COORD, k >> (2 * BITS)];
+            for a in 0..3 {
+                top[a] = top[a].max(c[a]);
+            }
         }
-        let mut fill = start.clone();
-        let mut order = vec![0u32; x.len()];
-        for (i, &c) in cell.iter().enumerate() {
-            order[fill[c as usize] as usize] = i as u32;
-            fill[c as usize] += 1;
+        let (ny, nz) = (top[1] + 1, top[2] + 1);
+        let table = ny
+            .checked_mul(nz)
+            .filter(|&r| r <= TABLE_ROWS_PER_NODE * x.len() as u64 + 1024);
+        let mut runs = Vec::new();
+        let mut a = 0;
+        while a < keys.len() {
+            let row = keys[a] >> BITS;
+            let mut b = a + 1;
+            while b < keys.len() && keys[b] >> BITS == row {
+                b += 1;
+            }
+            runs.push((row, (a as u32, b as u32)));
+            a = b;
         }
-        self.order = order;
+        self.rows = match table {
+            Some(rows) => {
+                let mut t = vec![(0u32, 0u32); rows as usize];
+                for (row, run) in runs {
+                    let (y, z) = (row & MAX_COORD, row >> BITS);
+                    t[(z * ny + y) as usize] = run;
+                }
+                RowIndex::Table { ny, runs: t }
+            }
+            None => RowIndex::Map(runs.into_iter().collect()),
+        };
+        self.top = top;
+        self.keys = keys;
         self.start = start;
     }
 
@@ -117,19 +189,27 @@ impl CellList {
     /// (a superset of the nodes within the radius of p), row of cells by row.
     #[inline]
     pub fn around(&self, p: &Vector3<f64>, mut visit: impl FnMut(u32)) {
+        self.around_sorted(p, |k| visit(self.order[k]));
+    }
+
+    #[inline]
+    pub fn around_sorted(&self, p: &Vector3<f64>, mut visit: impl FnMut(usize)) {
         let c = self.coords(p);
         let n = self.reach;
-        let range = |k: usize| c[k].saturating_sub(n)..(c[k] + n + 1).min(self.dims[k]);
+        let range = |k: usize| c[k].saturating_sub(n)..=(c[k] + n).min(self.top[k]);
+        let (x_lo, x_hi) = (c[0].saturating_sub(n), c[0] + n);
         for z in range(2) {
             for y in range(1) {
-                let row = self.index([0, y, z]);
-                let (a, b) = (
-                    row + c[0].saturating_sub(n),
-                    row + (c[0] + n + 1).min(self.dims[0]),
-                );
-                // Cells a..b of one row are consecutive: one contiguous run of nodes.
-                for &j in &self.order[self.start[a] as usize..self.start[b] as usize] {
-                    visit(j);
+                let Some((a, b)) = self.rows.get(y, z) else {
+                    continue;
+                };
+                // The row's cells are in increasing x: those from x_lo to x_hi are one run
+                // of cells, and so one contiguous run of nodes.
+                let cells = &self.keys[a as usize..b as usize];
+                let first = a as usize + cells.partition_point(|&k| k & MAX_COORD < x_lo);
+                let last = a as usize + cells.partition_point(|&k| k & MAX_COORD <= x_hi);
+                for k in self.start[first] as usize..self.start[last] as usize {
+                    visit(k);
                 }
             }
         }
@@ -154,6 +234,32 @@ const CHUNK: usize = 512;
 /// (3 × 3): about half the candidates to test.
 const SPLIT: usize = 2;
 
+/// One node's row: the nodes j of other fibres within `reach` of node i, each with the tag
+/// `keep(i, j)` gives it (None drops the pair), in increasing j (the same for any cell grid).
+#[inline]
+fn search_row(
+    cells: &CellList,
+    x: &[Vector3<f64>],
+    fibre: &[u32],
+    r2: f64,
+    i: usize,
+    keep: &impl Fn(usize, u32) -> Option<u32>,
+    row: &mut Vec<(u32, u32)>,
+) {
+    let (xi, fi) = (x[i], fibre[i]);
+    row.clear();
+    cells.around(&xi, |j| {
+        if fibre[j as usize] != fi && (x[j as usize] - xi).norm_squared() <= r2 {
+            if let Some(t) = keep(i, j) {
+                row.push((j, t));
+            }
+        }
+    });
+    // Increasing j: the summation order, and so every bit of the forces, is then independent
+    // of the cell grid (and so of the skin that sizes it).
+    row.sort_unstable_by_key(|e| e.0);
+}
+
 /// For every node i, the nodes j of other fibres with |x_j − x_i| ≤ `reach`, each with the
 /// tag `keep(i, j)` gives it (None drops the pair): the rows of a Verlet list, each in
 /// increasing j (the same for any number of threads and any cell grid).
@@ -174,18 +280,7 @@ pub fn pairs_within(
             let mut row: Vec<(u32, u32)> = Vec::new();
             let (mut nbr, mut tag) = (Vec::new(), Vec::new());
             for i in nodes {
-                let (xi, fi) = (x[i], fibre[i]);
-                row.clear();
-                cells.around(&xi, |j| {
-                    if fibre[j as usize] != fi && (x[j as usize] - xi).norm_squared() <= r2 {
-                        if let Some(t) = keep(i, j) {
-                            row.push((j, t));
-                        }
-                    }
-                });
-                // Increasing j: the summation order, and so every bit of the forces, is then
-                // independent of the cell grid (and so of the skin that sizes it).
-                row.sort_unstable_by_key(|e| e.0);
+                search_row(&cells, x, fibre, r2, i, &keep, &mut row);
                 counts.push(row.len() as u32);
                 nbr.extend(row.iter().map(|e| e.0));
                 tag.extend(row.iter().map(|e| e.1));
