@@ -29,8 +29,13 @@ pub enum Error {
         line: usize,
         message: String,
     },
-    #[error("{}: field `run.dt` = {dt}: time step {dt} ns is above the stable bound {bound} ns (Silling & Askari 2005); must be at most the bound, or set `run.allow_unstable_dt = true` to run anyway", path.display())]
-    UnstableStep { path: PathBuf, dt: f64, bound: f64 },
+    #[error("{}: field `run.dt` = {dt}: time step {dt} ns is above the stable bound {bound} ns (run.step_bound = \"{kind}\") at the reference state; must be at most the bound, or set `run.allow_unstable_dt = true` to run anyway", path.display())]
+    UnstableStep {
+        path: PathBuf,
+        dt: f64,
+        bound: f64,
+        kind: &'static str,
+    },
     #[error("the run went non-finite at step {} (t = {} ns): node {}, {}; the last good state is in {}", failure.step, failure.time, failure.node, failure.effect, saved.display())]
     NonFinite { failure: NonFinite, saved: PathBuf },
     /// What a LAMMPS deck cannot express, for a scene file.

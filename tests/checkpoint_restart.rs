@@ -62,9 +62,27 @@ fn run_to_end(scene: &Path, out: &Path, resume: bool) {
 
 #[test]
 fn killed_and_resumed_run_gives_identical_history() {
+    killed_and_resumed(SCENE);
+}
+
+/// Under the spectral bound the step follows the bound (here rechecked every 20 steps): the
+/// checkpoint carries the step's course, and the resumed run its schedule.
+#[test]
+fn killed_and_resumed_spectral_run_gives_identical_history() {
+    let scene = SCENE.replace(
+        "[run]\n",
+        "[run]\nstep_bound = \"spectral\"\nstep_bound_recheck_every = 20\n",
+    );
+    let s = killed_and_resumed(&scene);
+    let changes = s["step_course"]["dt_changes"].as_u64().unwrap();
+    assert!(changes > 0, "the step never changed: the test did not test");
+}
+
+/// Kills and resumes a run of `text`; returns the resumed run's summary.
+fn killed_and_resumed(text: &str) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("scene.toml");
-    std::fs::write(&scene, SCENE).unwrap();
+    std::fs::write(&scene, text).unwrap();
     let reference = dir.path().join("reference");
     let t0 = Instant::now();
     run_to_end(&scene, &reference, false);
@@ -139,6 +157,7 @@ fn killed_and_resumed_run_gives_identical_history() {
         pvd_a.matches("<DataSet").count(),
         pvd_b.matches("<DataSet").count()
     );
+    s
 }
 
 /// Step of the checkpoint in `out`, read through the library.

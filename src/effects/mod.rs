@@ -139,6 +139,22 @@ pub trait Effect: std::any::Any + Send + Sync {
     /// terms of their largest tangent stiffness, for the Silling–Askari bound.
     fn add_stiffness(&self, _x: &[Vector3<f64>], _ctx: &Ctx, _k: &mut [f64]) {}
 
+    /// This effect's stiffness as an operator, for the spectral bound
+    /// ([`crate::integrate::spectral`]): adds `K⁺ v` to `out`, where K⁺ is the Hessian of the
+    /// effect's energy at `x` with every term's negative parts dropped (so K⁺ ≥ K, and the
+    /// largest eigenvalue of M⁻¹K⁺ bounds that of M⁻¹K). Returns false when the effect has no
+    /// such operator; the bound then adds the effect's Gershgorin share from
+    /// [`Effect::add_stiffness`] (Weyl's inequality: λ_max(A + B) ≤ λ_max(A) + λ_max(B)).
+    fn add_stiffness_product(
+        &self,
+        _x: &[Vector3<f64>],
+        _ctx: &Ctx,
+        _v: &[Vector3<f64>],
+        _out: &mut [Vector3<f64>],
+    ) -> bool {
+        false
+    }
+
     /// Energy stored in this effect at positions `x` (zJ).
     fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64;
 
@@ -328,3 +344,22 @@ where
 /// Rayon chunk size for per-node and per-bond loops: large enough that scheduling does not
 /// dominate the few nanoseconds of work per item.
 pub(crate) const MIN_LEN: usize = 2048;
+
+/// The stiffness of one central pair term acting on `w = v_p − v_q` (the difference of the
+/// trial vector at its two nodes): `a (ê·w) ê + b (w − (ê·w) ê)`, with the axial stiffness
+/// `a` and the transverse (geometric) stiffness `b` each clamped at zero, so the term's
+/// matrix is positive semi-definite and at least its Hessian.
+#[inline(always)]
+pub(crate) fn pair_stiffness_product(
+    d: Vector3<f64>,
+    axial: f64,
+    transverse: f64,
+    w: Vector3<f64>,
+) -> Vector3<f64> {
+    let r2 = d.norm_squared();
+    if r2 == 0.0 {
+        return w * axial.max(0.0);
+    }
+    let along = d * (d.dot(&w) / r2);
+    along * axial.max(0.0) + (w - along) * transverse.max(0.0)
+}

@@ -348,21 +348,21 @@ impl Vdw {
         if self.crosslinked.off.len() != x.len() + 1 {
             self.crosslinked = Crosslinked::of(topo, x.len());
         }
-        let xl = &self.crosslinked;
-        let rule = self.rule;
+        let (xl, rule) = (&self.crosslinked, self.rule);
         let rows = crate::neighbours::cells::pairs_within(x, fibre, reach, |i, j| {
-            match (xl.bond(i, j), rule) {
-                (None, _) | (Some(_), BondedPairs::Include) => Some(UNTAGGED),
-                (Some(_), BondedPairs::ExcludeAlways) => None,
-                (Some(b), BondedPairs::ExcludeWhileBonded | BondedPairs::ExcludeUntilSeparated) => {
-                    tags.then_some(b)
-                }
-            }
+            keep(xl, rule, tags, i, j)
         });
         self.split(rows);
+        self.x_build.clear();
+        self.x_build.extend_from_slice(x);
+        self.finish_build();
+    }
+
+    /// The pairs across the cut planes, and the count, after a build.
+    fn finish_build(&mut self) {
         let cross = [0, 1].map(|plane| {
             let mut c = Vec::new();
-            for i in (0..x.len()).filter(|&i| self.side[i][plane]) {
+            for i in (0..self.side.len()).filter(|&i| self.side[i][plane]) {
                 for (j, tag) in self.row(i) {
                     if !self.side[j][plane] {
                         c.push((i as u32, j as u32, tag));
@@ -372,8 +372,6 @@ impl Vdw {
             c
         });
         self.cross = cross;
-        self.x_build.clear();
-        self.x_build.extend_from_slice(x);
         self.rebuilds += 1;
     }
 
@@ -569,6 +567,36 @@ impl Effect for Vdw {
                     })
                     .sum::<f64>()
             });
+    }
+
+    /// Per pair: axial w''(r), transverse w'(r)/r, each times V_i V_j.
+    fn add_stiffness_product(
+        &self,
+        x: &[Vector3<f64>],
+        ctx: &Ctx,
+        v: &[Vector3<f64>],
+        out: &mut [Vector3<f64>],
+    ) -> bool {
+        out.par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .enumerate()
+            .for_each(|(i, o)| {
+                for (j, tag) in self.row(i) {
+                    if !self.active(tag, ctx.breaks) {
+                        continue;
+                    }
+                    let d = x[j] - x[i];
+                    let r2 = d.norm_squared();
+                    let (axial, transverse) = if r2 > 0.0 {
+                        (self.law.curvature(r2.sqrt()), self.law.de_dr_over_r(r2))
+                    } else {
+                        (0.0, 0.0)
+                    };
+                    *o += super::pair_stiffness_product(d, axial, transverse, v[i] - v[j])
+                        * (ctx.volume[i] * ctx.volume[j]);
+                }
+            });
+        true
     }
 
     fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64 {
@@ -778,6 +806,19 @@ pub fn adhesion_per_length(law: &LjLaw, v: f64, spacing: f64) -> f64 {
 }
 
 /// Merges two (largest, second largest) pairs of squared displacements.
+/// The tag a pair of different fibres gets in the list (None: never listed), by the scene's
+/// rule for crosslinked pairs.
+#[inline]
+fn keep(xl: &Crosslinked, rule: BondedPairs, tags: bool, i: usize, j: u32) -> Option<u32> {
+    match (xl.bond(i, j), rule) {
+        (None, _) | (Some(_), BondedPairs::Include) => Some(UNTAGGED),
+        (Some(_), BondedPairs::ExcludeAlways) => None,
+        (Some(b), BondedPairs::ExcludeWhileBonded | BondedPairs::ExcludeUntilSeparated) => {
+            tags.then_some(b)
+        }
+    }
+}
+
 fn top_two(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
     // Each pair is (largest, second largest); the result's largest is the larger of the two
     // largest, its second the larger of the other largest and the winner's second.

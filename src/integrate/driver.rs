@@ -28,6 +28,21 @@ pub struct RunOptions {
     pub resume: bool,
 }
 
+/// What the spectral rechecks of a run found and did.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct StepCourseSummary {
+    pub rechecks: u64,
+    pub lanczos_iterations: u64,
+    /// Times the step followed the bound to a new value, and its range.
+    pub dt_changes: u64,
+    pub dt_min_ns: f64,
+    pub dt_max_ns: f64,
+    pub dt_end_ns: f64,
+    /// The largest step / bound a recheck found after a step (above 1: the run's step bound
+    /// check fails).
+    pub largest_overrun: Option<f64>,
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[allow(non_snake_case)] // unit suffixes name the columns: force_x_pN, work_zJ
 pub struct Summary {
@@ -44,6 +59,13 @@ pub struct Summary {
     /// Lowest bound met during the run (when an effect's pairs changed) and when (ns).
     pub dt_bound_lowest_ns: Option<f64>,
     pub dt_bound_lowest_time_ns: Option<f64>,
+    /// The bound behind the step (`run.step_bound`): `dt_bound_ns` and the lowest are that
+    /// bound's.
+    pub step_bound: String,
+    /// The Silling–Askari bound at the reference state, whichever bound sets the step.
+    pub dt_bound_silling_askari_ns: Option<f64>,
+    /// The step's course under the spectral bound.
+    pub step_course: Option<StepCourseSummary>,
     /// Set when the time step was above a bound met during the run.
     pub warning: Option<String>,
     pub simulated_ns: f64,
@@ -145,8 +167,11 @@ impl Timing {
     }
 }
 
-/// Steps at which something is written.
+/// Steps at which something is written, on the current piece of the step's course (from
+/// `anchor`, the step where the current step began).
 struct Schedule {
+    anchor: u64,
+    dt: f64,
     history_every: u64,
     vtk_every: u64,
     vtk_steps: Vec<u64>,
@@ -155,17 +180,30 @@ struct Schedule {
 }
 
 impl Schedule {
-    fn new(scene: &LoadedScene, dt: f64, steps: u64) -> Self {
+    fn new(scene: &LoadedScene, sim: &Simulation) -> Self {
         let o = &scene.output;
+        let (dt, steps) = (sim.dt, sim.time_step.steps);
+        let (anchor, anchor_t) = sim
+            .watch
+            .as_ref()
+            .map_or((0, 0.0), |w| (w.anchor_step, w.anchor_t));
         let to_steps = |t: f64| ((t / dt).round() as u64).min(steps);
         // A frame time is the first step at or after it, by the rule that sets the step
         // count (integrate::stable): `vtk_times = [duration]` is then the last step, not the
-        // one before.
-        let at_time = |t: f64| ((t / dt - 1e-9).ceil().max(0.0) as u64).min(steps);
-        let mut vtk_steps: Vec<u64> = o.vtk_times.iter().map(|&t| at_time(t)).collect();
+        // one before. Times before this piece were due on the one before.
+        let at_time =
+            |t: f64| (anchor + ((t - anchor_t) / dt - 1e-9).ceil().max(0.0) as u64).min(steps);
+        let mut vtk_steps: Vec<u64> = o
+            .vtk_times
+            .iter()
+            .filter(|&&t| anchor == 0 || t > anchor_t + 1e-9 * dt)
+            .map(|&t| at_time(t))
+            .collect();
         vtk_steps.sort_unstable();
         vtk_steps.dedup();
         Schedule {
+            anchor,
+            dt,
             history_every: to_steps(o.history_every).max(1),
             vtk_every: if o.vtk_every > 0.0 {
                 to_steps(o.vtk_every).max(1)
@@ -182,10 +220,12 @@ impl Schedule {
         }
     }
     fn checkpoint(&self, step: u64, last: u64) -> bool {
-        self.checkpoint_every > 0 && step < last && step.is_multiple_of(self.checkpoint_every)
+        self.checkpoint_every > 0
+            && step < last
+            && (step - self.anchor).is_multiple_of(self.checkpoint_every)
     }
     fn history(&self, step: u64, last: u64) -> bool {
-        step.is_multiple_of(self.history_every) || step == last
+        (step - self.anchor).is_multiple_of(self.history_every) || step == last
     }
     fn vtk(&self, step: u64, last: u64) -> bool {
         self.vtk && self.frame(step, last)
@@ -194,7 +234,7 @@ impl Schedule {
     fn frame(&self, step: u64, last: u64) -> bool {
         step == 0
             || step == last
-            || (self.vtk_every > 0 && step.is_multiple_of(self.vtk_every))
+            || (self.vtk_every > 0 && (step - self.anchor).is_multiple_of(self.vtk_every))
             || self.vtk_steps.binary_search(&step).is_ok()
     }
 }
@@ -434,11 +474,10 @@ fn run_in_pool(
     observer: &mut (dyn FnMut(&Simulation) -> ControlFlow<String> + Send),
 ) -> Result<Summary> {
     let mut sim = Simulation::from_scene(scene)?;
-    let (steps, dt) = (sim.time_step.steps, sim.dt);
+    let dt = sim.dt;
     if let Some(b) = sim.time_step.bound.filter(|&b| dt > b) {
         eprintln!("warning: time step {dt} ns is above the stable bound {b} ns (allow_unstable_dt = true)");
     }
-    let schedule = Schedule::new(scene, dt, steps);
     let digest =
         checkpoint::digest(&serde_json::to_string(&scene.scene).expect("scene serialises"));
     let saved = saved_state(scene, opts, digest)?;
@@ -462,18 +501,19 @@ fn run_in_pool(
             let first = sim.sample();
             halt = observer(&sim).break_value().map(Halt::Stopped);
             writer.history.rows.push(first);
-            if schedule.vtk(0, steps) {
+            if Schedule::new(scene, &sim).vtk(0, sim.time_step.steps) {
                 writer.frame(&sim, "frame_000000.vtp", true)?;
             }
             writer.dump(&sim)?;
         }
     }
     if halt.is_none() {
-        halt = step_loop(&mut sim, &mut writer, &schedule, observer, digest, opts)?;
+        halt = step_loop(&mut sim, &mut writer, scene, observer, digest, opts)?;
     }
     let wall = started.elapsed().as_secs_f64();
     writer.flush_history()?;
     // A stop at the last step is a finished run.
+    let steps = sim.time_step.steps;
     let halt = halt.filter(|h| matches!(h, Halt::NonFinite(_)) || sim.state.step < steps);
     let summary = summarise(scene, &sim, &writer, wall, resumed_from_step, halt.as_ref());
     if let Some(w) = &summary.warning {
@@ -500,22 +540,28 @@ fn run_in_pool(
 fn step_loop(
     sim: &mut Simulation,
     writer: &mut Writer,
-    schedule: &Schedule,
+    scene: &LoadedScene,
     observer: &mut (dyn FnMut(&Simulation) -> ControlFlow<String> + Send),
     digest: u64,
     opts: &RunOptions,
 ) -> Result<Option<Halt>> {
-    let steps = sim.time_step.steps;
-    let bar = progress(steps, opts.quiet);
+    let mut schedule = Schedule::new(scene, sim);
+    let bar = progress(sim.time_step.steps, opts.quiet);
     bar.set_position(sim.state.step);
     let mut halt = None;
-    while halt.is_none() && sim.state.step < steps {
+    while halt.is_none() && sim.state.step < sim.time_step.steps {
+        // A step that changed (under the spectral bound) moves the schedule's steps; the
+        // outputs of the step where it changed were due on the piece that step ended.
+        if sim.dt != schedule.dt {
+            schedule = Schedule::new(scene, sim);
+            bar.set_length(sim.time_step.steps);
+        }
         if let Err(nf) = sim.step() {
             writer.frame(sim, "last_good.vtp", false)?;
             halt = Some(Halt::NonFinite(nf));
             break;
         }
-        let s = sim.state.step;
+        let (s, steps) = (sim.state.step, sim.time_step.steps);
         if schedule.history(s, steps) {
             let row = sim.sample();
             halt = observer(sim).break_value().map(Halt::Stopped);
@@ -558,11 +604,21 @@ fn summarise(
     halt: Option<&Halt>,
 ) -> Summary {
     let dt = sim.dt;
-    let warning = sim.bound_seen.filter(|&(b, _)| dt > b).map(|(b, t)| {
-        format!(
-            "the time step {dt} ns was above the stable bound {b} ns met at t = {t} ns, when contact formed during the run had stiffened the network; lower run.dt_fraction"
-        )
-    });
+    let warning = match &sim.watch {
+        None => sim.bound_seen.filter(|&(b, _)| dt > b).map(|(b, t)| {
+            format!(
+                "the time step {dt} ns was above the stable bound {b} ns met at t = {t} ns, when contact formed during the run had stiffened the network; lower run.dt_fraction"
+            )
+        }),
+        Some(w) => w.overrun.map(|(ratio, b, t)| match sim.time_step.follow {
+            Some(_) => format!(
+                "the time step was {ratio:.3} times the spectral stable bound {b} ns found at t = {t} ns: the bound fell between rechecks faster than the step followed it; lower run.step_bound_recheck_every or run.dt_fraction"
+            ),
+            None => format!(
+                "the time step {dt} ns was {ratio:.3} times the spectral stable bound {b} ns found at t = {t} ns; lower run.dt"
+            ),
+        }),
+    };
     let h = &writer.history;
     let last = h.rows.last().expect("row at t = 0");
     let raw_peak = |get: fn(&crate::measure::HistoryRow) -> f64| {
@@ -606,6 +662,17 @@ fn summarise(
         dt_bound_ns: sim.time_step.bound,
         dt_bound_lowest_ns: sim.bound_seen.map(|b| b.0),
         dt_bound_lowest_time_ns: sim.bound_seen.map(|b| b.1),
+        step_bound: sim.time_step.kind.name().to_string(),
+        dt_bound_silling_askari_ns: sim.time_step.silling_askari,
+        step_course: sim.watch.map(|w| StepCourseSummary {
+            rechecks: w.rechecks,
+            lanczos_iterations: w.lanczos_iterations,
+            dt_changes: w.changes,
+            dt_min_ns: w.dt_min,
+            dt_max_ns: w.dt_max,
+            dt_end_ns: dt,
+            largest_overrun: w.overrun.map(|o| o.0),
+        }),
         warning,
         simulated_ns: sim.state.t,
         wall_s: wall,

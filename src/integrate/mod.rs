@@ -5,6 +5,7 @@
 
 pub mod driver;
 pub mod relax;
+pub mod spectral;
 pub mod stable;
 
 use crate::error::{Error, NonFinite, Result};
@@ -41,6 +42,8 @@ pub struct Simulation {
     pub bound_seen: Option<(f64, f64)>,
     /// What the relaxation before loading did, if there was one.
     pub relaxed: Option<relax::RelaxSummary>,
+    /// The step's course under the spectral bound (None under Silling–Askari).
+    pub watch: Option<StepWatch>,
     /// Seconds spent outside the effects: integration, measurement, stable-bound rechecks.
     pub clock: StepClock,
 }
@@ -52,9 +55,43 @@ pub struct StepClock {
     pub integrate_s: f64,
     /// Cut-plane forces and integrals every step, history samples.
     pub measure_s: f64,
-    /// Stable-bound rechecks when an effect's pairs changed.
+    /// Stable-bound rechecks when an effect's pairs changed, and spectral rechecks.
     pub bound_s: f64,
 }
+
+/// The course of a run's step under the spectral bound: rechecks, and the step following the
+/// bound. The step is piecewise constant: `t = anchor_t + (step − anchor_step) dt`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StepWatch {
+    /// Step and time where the current step began.
+    pub anchor_step: u64,
+    pub anchor_t: f64,
+    /// Step of the next recheck.
+    pub next: u64,
+    /// The Silling–Askari bound at the last recheck: a pair change that lowers it by more
+    /// than [`EARLY_RECHECK`] brings the next recheck forward.
+    pub gershgorin: f64,
+    /// The last estimate and the time it was made (ns).
+    pub last: spectral::Estimate,
+    pub last_t: f64,
+    pub rechecks: u64,
+    pub lanczos_iterations: u64,
+    /// Times the step changed, and its range (ns).
+    pub changes: u64,
+    pub dt_min: f64,
+    pub dt_max: f64,
+    /// The largest overrun: a step above the bound a recheck found at its end (the bound fell
+    /// between rechecks), as (dt / bound, bound, t).
+    pub overrun: Option<(f64, f64, f64)>,
+}
+
+/// A pair change that lowers the Silling–Askari bound by more than this fraction since the
+/// last spectral recheck brings the next one forward.
+pub const EARLY_RECHECK: f64 = 0.05;
+
+/// A step follows the bound down at once, up only when the bound allows this much more (so
+/// that noise in the estimate does not change it every recheck).
+pub const STEP_UP: f64 = 1.25;
 
 impl Simulation {
     /// A scene's model at its reference state with the scene's time step.
@@ -66,7 +103,21 @@ impl Simulation {
 
     pub fn new(model: Model, time_step: TimeStep) -> Self {
         let n = model.net.nodes();
-        let inv_mass = (0..n).map(|p| model.load.free[p] / model.mass[p]).collect();
+        let inv_mass = stable::inverse_mass(&model);
+        let watch = time_step.spectral.map(|e| StepWatch {
+            anchor_step: 0,
+            anchor_t: 0.0,
+            next: time_step.recheck_every,
+            gershgorin: time_step.silling_askari.unwrap_or(f64::INFINITY),
+            last: e,
+            last_t: 0.0,
+            rechecks: 0,
+            lanczos_iterations: e.iterations as u64,
+            changes: 0,
+            dt_min: time_step.dt,
+            dt_max: time_step.dt,
+            overrun: None,
+        });
         let state = State {
             x: model.net.x0.clone(),
             v: model.load.velocity.clone(),
@@ -89,6 +140,7 @@ impl Simulation {
             e0: None,
             bound_seen: None,
             relaxed: None,
+            watch,
             clock: StepClock::default(),
         };
         sim.compute_forces(false);
@@ -114,11 +166,74 @@ impl Simulation {
             let bound = stable::bound_at(model, &state.x);
             self.clock.bound_s += t.elapsed().as_secs_f64();
             if let Some((b, _)) = bound {
-                if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
-                    self.bound_seen = Some((b, state.t));
+                match &mut self.watch {
+                    // Under the spectral bound the Silling–Askari one only says when to look.
+                    Some(w) => {
+                        if b < (1.0 - EARLY_RECHECK) * w.gershgorin {
+                            w.next = w.next.min(state.step + 1);
+                        }
+                    }
+                    None => {
+                        if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
+                            self.bound_seen = Some((b, state.t));
+                        }
+                    }
                 }
             }
         }
+    }
+
+    /// The spectral recheck when one is due: the bound at the current state, an overrun if
+    /// the step just taken was above it, and the step following it when it may.
+    /// At the `start` of the loading it always runs, and finds no overrun (no step was taken
+    /// at the state it looks at).
+    fn recheck(&mut self, start: bool) {
+        let Some(w) = self.watch.as_mut() else {
+            return;
+        };
+        if !start && self.state.step < w.next {
+            return;
+        }
+        let clock = std::time::Instant::now();
+        let e = spectral::estimate(&self.model, &self.state.x, &self.inv_mass);
+        let gershgorin =
+            stable::bound_at(&self.model, &self.state.x).map_or(f64::INFINITY, |b| b.0);
+        let (t, dt) = (self.state.t, self.dt);
+        w.next = self.state.step + self.time_step.recheck_every;
+        w.gershgorin = gershgorin;
+        w.last = e;
+        w.last_t = t;
+        w.rechecks += 1;
+        w.lanczos_iterations += e.iterations as u64;
+        let b = e.bound_ns;
+        if b.is_finite() {
+            if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
+                self.bound_seen = Some((b, t));
+            }
+            if !start && dt > b && w.overrun.is_none_or(|(r, _, _)| dt / b > r) {
+                w.overrun = Some((dt / b, b, t));
+            }
+        }
+        if let Some(fraction) = self.time_step.follow {
+            // Not below a thousandth of the first step: a bound that falls so far (coincident
+            // nodes under raw LJ) is an overrun the summary reports, not a run without end.
+            let target = (fraction * b)
+                .max(1e-3 * self.time_step.dt)
+                .min(self.time_step.duration);
+            if target < dt || target > STEP_UP * dt {
+                w.anchor_step = self.state.step;
+                w.anchor_t = t;
+                w.changes += 1;
+                w.dt_min = w.dt_min.min(target);
+                w.dt_max = w.dt_max.max(target);
+                self.dt = target;
+                let left = ((self.time_step.duration - t) / target - 1e-9)
+                    .ceil()
+                    .max(0.0);
+                self.time_step.steps = self.state.step + left.min(stable::MAX_STEPS) as u64;
+            }
+        }
+        self.clock.bound_s += clock.elapsed().as_secs_f64();
     }
 
     /// Cut forces and the two integrals that need every step.
@@ -136,8 +251,13 @@ impl Simulation {
         self.clock.measure_s += t.elapsed().as_secs_f64();
     }
 
+    /// The spectral stable-step estimate at the current positions.
+    pub fn spectral_estimate(&self) -> spectral::Estimate {
+        spectral::estimate(&self.model, &self.state.x, &self.inv_mass)
+    }
+
     /// Per-component inverse mass (zero on prescribed components).
-    pub(crate) fn inv_mass(&self) -> &[Vector3<f64>] {
+    pub fn inv_mass(&self) -> &[Vector3<f64>] {
         &self.inv_mass
     }
 
@@ -158,7 +278,9 @@ impl Simulation {
         self.state.t = 0.0;
         self.state.step = 0;
         self.compute_forces(false);
-        if let Some((b, _)) = stable::bound_at(&self.model, &self.state.x) {
+        if self.watch.is_some() {
+            self.recheck(true);
+        } else if let Some((b, _)) = stable::bound_at(&self.model, &self.state.x) {
             if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
                 self.bound_seen = Some((b, 0.0));
             }
@@ -207,6 +329,14 @@ impl Simulation {
         self.clock.integrate_s += t.elapsed().as_secs_f64();
     }
 
+    /// The time at `step` on the current piece of the step's course.
+    fn time_at(&self, step: u64) -> f64 {
+        match &self.watch {
+            Some(w) => w.anchor_t + (step - w.anchor_step) as f64 * self.dt,
+            None => step as f64 * self.dt,
+        }
+    }
+
     /// One velocity-Verlet step.
     pub fn step(&mut self) -> std::result::Result<(), NonFinite> {
         let dt = self.dt;
@@ -222,8 +352,9 @@ impl Simulation {
         }
         self.kick();
         self.state.step += 1;
-        self.state.t = self.state.step as f64 * dt;
+        self.state.t = self.time_at(self.state.step);
         self.measure_step();
+        self.recheck(false);
         Ok(())
     }
 
@@ -332,6 +463,11 @@ impl Simulation {
             grip_work: self.grip_work.parts(),
             e0: self.e0,
             bound_seen: self.bound_seen,
+            step_course: Some(crate::io::checkpoint::StepCourse {
+                dt: self.dt,
+                steps: self.time_step.steps,
+                watch: self.watch,
+            }),
             relax: self.relaxed.clone(),
             broken,
             released,
@@ -371,7 +507,12 @@ impl Simulation {
         self.state.v = vec(&c.v);
         self.state.f = vec(&c.f);
         self.state.step = c.step;
-        self.state.t = c.step as f64 * self.dt;
+        if let Some(saved) = &c.step_course {
+            self.dt = saved.dt;
+            self.time_step.steps = saved.steps;
+            self.watch = saved.watch;
+        }
+        self.state.t = self.time_at(c.step);
         self.work = Trapezoid::from_parts(c.work);
         self.grip_work = Trapezoid::from_parts(c.grip_work);
         self.e0 = c.e0;

@@ -5,7 +5,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::scene::LoadedScene;
+use crate::scene::{LoadedScene, StepBound};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -15,10 +15,34 @@ pub const MAX_STEPS: f64 = 9_007_199_254_740_992.0;
 /// The step of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeStep {
-    /// The bound at the reference state (ns); None when nothing is stiff.
+    /// Which bound sets the step.
+    pub kind: StepBound,
+    /// That bound at the reference state (ns); None when nothing is stiff.
     pub bound: Option<f64>,
+    /// The Silling–Askari bound at the reference state (ns), whichever bound sets the step.
+    pub silling_askari: Option<f64>,
+    /// The spectral estimate at the reference state, when it sets the step.
+    pub spectral: Option<super::spectral::Estimate>,
+    /// The step at the start (ns).
     pub dt: f64,
+    /// Steps to `duration` at the current step (a spectral run that changes its step
+    /// updates it).
     pub steps: u64,
+    /// Simulated time of the run (ns).
+    pub duration: f64,
+    /// The fraction of the bound the step follows, when the step follows the bound (no
+    /// `run.dt`, spectral bound); None when the step is fixed.
+    pub follow: Option<f64>,
+    /// Steps between spectral rechecks.
+    pub recheck_every: u64,
+}
+
+/// Per-component inverse mass of a model at its reference state, zero on prescribed
+/// components.
+pub fn inverse_mass(model: &Model) -> Vec<Vector3<f64>> {
+    (0..model.net.nodes())
+        .map(|p| model.load.free[p] / model.mass[p])
+        .collect()
 }
 
 /// Per-node stiffness (pN/nm) of every effect at positions `x`.
@@ -76,17 +100,25 @@ fn stiffest_effect(model: &Model, x: &[Vector3<f64>], p: usize) -> Option<usize>
 }
 
 /// The time step of a scene's run: `run.dt` (refused above the bound unless
-/// `allow_unstable_dt`), else `run.dt_fraction` of the bound at the reference state.
+/// `allow_unstable_dt`), else `run.dt_fraction` of the bound at the reference state, the
+/// bound `run.step_bound` names.
 pub fn choose(scene: &LoadedScene, model: &Model) -> Result<TimeStep> {
     let r = &scene.run;
     let found = bound_at(model, &model.net.x0);
-    let bound = found.map(|f| f.0);
+    let silling_askari = found.map(|f| f.0);
+    let spectral = (r.step_bound == StepBound::Spectral)
+        .then(|| super::spectral::estimate(model, &model.net.x0, &inverse_mass(model)));
+    let bound = match spectral {
+        Some(e) => e.bound_ns.is_finite().then_some(e.bound_ns),
+        None => silling_askari,
+    };
     let dt = match (r.dt, bound) {
         (Some(dt), Some(b)) if dt > b && !r.allow_unstable_dt => {
             return Err(Error::UnstableStep {
                 path: scene.path.clone(),
                 dt,
                 bound: b,
+                kind: r.step_bound.name(),
             });
         }
         (Some(dt), _) => dt,
@@ -127,8 +159,14 @@ pub fn choose(scene: &LoadedScene, model: &Model) -> Result<TimeStep> {
         });
     }
     Ok(TimeStep {
+        kind: r.step_bound,
         bound,
+        silling_askari,
+        spectral,
         dt,
         steps: steps as u64,
+        duration: r.duration,
+        follow: (r.dt.is_none() && spectral.is_some()).then_some(r.dt_fraction),
+        recheck_every: r.step_bound_recheck_every,
     })
 }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Bumped when the layout changes.
-pub const FORMAT: u32 = 3;
+pub const FORMAT: u32 = 4;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Checkpoint {
@@ -25,6 +25,9 @@ pub struct Checkpoint {
     pub grip_work: (f64, Option<f64>),
     pub e0: Option<f64>,
     pub bound_seen: Option<(f64, f64)>,
+    /// The step where the checkpoint was taken, and its course under the spectral bound.
+    #[serde(default)]
+    pub step_course: Option<StepCourse>,
     /// Break state: flags and released energies per bond (empty without breakage).
     pub broken: Vec<bool>,
     pub released: Vec<f64>,
@@ -35,6 +38,14 @@ pub struct Checkpoint {
     /// The history rows and VTK frames written so far.
     pub history: History,
     pub frames: Vec<(f64, std::path::PathBuf)>,
+}
+
+/// A run's step at a checkpoint (it changes during a run under the spectral bound).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StepCourse {
+    pub dt: f64,
+    pub steps: u64,
+    pub watch: Option<crate::integrate::StepWatch>,
 }
 
 /// FNV-1a, 64 bit: stable across Rust versions, unlike `DefaultHasher`.

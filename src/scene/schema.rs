@@ -54,6 +54,13 @@ pub struct Run {
     /// Fraction of the stable time step used when `dt` is absent.
     #[serde(default = "d_dt_fraction")]
     pub dt_fraction: f64,
+    /// Which stable bound sets the step (docs/physics.md, "The stable step").
+    #[serde(default)]
+    pub step_bound: StepBound,
+    /// Steps between rechecks of the spectral bound (`step_bound = "spectral"`); a recheck
+    /// also comes early when an effect's pairs change and stiffen the network.
+    #[serde(default = "d_step_bound_recheck_every")]
+    pub step_bound_recheck_every: u64,
     /// Accept a `dt` above the stable bound (with a warning).
     #[serde(default)]
     pub allow_unstable_dt: bool,
@@ -86,6 +93,32 @@ pub struct Output {
 
 fn d_duration() -> f64 {
     1.0
+}
+/// The stable bound behind a run's step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepBound {
+    /// `2/ω_max` of M⁻¹K at the current state (contact stiffness only at bonds in the contact
+    /// branch), by Lanczos iteration, rechecked during the run; without `dt` the step follows
+    /// it (`dt_fraction` of the bound at each recheck).
+    Spectral,
+    /// Silling & Askari (2005), per node, with every bond at its stiffest branch: safe
+    /// without a solve, loose; the step is fixed at the reference state's bound.
+    #[default]
+    SillingAskari,
+}
+
+impl StepBound {
+    pub fn name(self) -> &'static str {
+        match self {
+            StepBound::Spectral => "spectral",
+            StepBound::SillingAskari => "silling_askari",
+        }
+    }
+}
+
+fn d_step_bound_recheck_every() -> u64 {
+    100
 }
 fn d_dt_fraction() -> f64 {
     0.7

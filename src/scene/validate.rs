@@ -35,6 +35,13 @@ fn validate_run(c: &Checker, r: &Run) -> Result<()> {
     if !(r.dt_fraction.is_finite() && r.dt_fraction > 0.0 && r.dt_fraction <= 1.0) {
         return Err(c.fail("run.dt_fraction", r.dt_fraction, "in (0, 1]"));
     }
+    if !(1..=1_000_000).contains(&r.step_bound_recheck_every) {
+        return Err(c.fail(
+            "run.step_bound_recheck_every",
+            r.step_bound_recheck_every,
+            "1 to 1,000,000 steps",
+        ));
+    }
     Ok(())
 }
 

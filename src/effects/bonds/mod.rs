@@ -482,6 +482,43 @@ impl Effect for Bonds {
             });
     }
 
+    /// Per bond at p: axial stiffness k (intact) plus κk in the contact branch; transverse
+    /// stiffness k·mag/r, the force over the length (positive when stretched).
+    fn add_stiffness_product(
+        &self,
+        x: &[Vector3<f64>],
+        ctx: &Ctx,
+        v: &[Vector3<f64>],
+        out: &mut [Vector3<f64>],
+    ) -> bool {
+        let kappa = self.contact.map_or(0.0, |c| c.stiffness);
+        out.par_iter_mut()
+            .with_min_len(MIN_LEN)
+            .enumerate()
+            .for_each(|(p, o)| {
+                for b in ctx.topo.incident(p) {
+                    let bp = &self.params[b];
+                    let q = if bp.i as usize == p { bp.j } else { bp.i } as usize;
+                    let d = x[q] - x[p];
+                    let r = d.norm();
+                    let dr = r - bp.r0;
+                    let alive = if ctx.breaks.is_some_and(|s| s.is_broken(b)) {
+                        0.0
+                    } else {
+                        1.0
+                    };
+                    let (mut axial, mut mag) = (alive, alive * dr);
+                    if self.contact.is_some() && dr < bp.dr_contact {
+                        axial += kappa;
+                        mag += kappa * (dr - bp.dr_contact);
+                    }
+                    let transverse = if r > 0.0 { mag / r } else { 0.0 };
+                    *o += super::pair_stiffness_product(d, axial, transverse, v[p] - v[q]) * bp.k;
+                }
+            });
+        true
+    }
+
     /// Elastic (and contact) energy of all bonds (zJ).
     fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64 {
         super::det_sum(self.len(), |b| {
