@@ -187,15 +187,19 @@ impl Bonds {
         let floor = mat.bond_length_floor;
         let contact = setup.sections.contact.as_ref().map(ContactLaw::from);
         let l_eff: Vec<f64> = topo.r0.iter().map(|&r| r.max(floor)).collect();
-        let k: Vec<f64> = (0..topo.len())
-            .map(|b| {
-                let (i, j) = topo.pairs[b];
-                mm.c * mat.influence.at(topo.r0[b], mat.horizon)
-                    * ctx.volume[i as usize]
-                    * ctx.volume[j as usize]
-                    / l_eff[b]
-            })
-            .collect();
+        // A network source may give each bond's spring constant (a data file's own bonds).
+        let k: Vec<f64> = match &topo.spring {
+            Some(k) => k.clone(),
+            None => (0..topo.len())
+                .map(|b| {
+                    let (i, j) = topo.pairs[b];
+                    mm.c * mat.influence.at(topo.r0[b], mat.horizon)
+                        * ctx.volume[i as usize]
+                        * ctx.volume[j as usize]
+                        / l_eff[b]
+                })
+                .collect(),
+        };
         let params: Vec<BondParam> = (0..topo.len())
             .map(|b| BondParam {
                 i: topo.pairs[b].0,

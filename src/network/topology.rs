@@ -29,6 +29,16 @@ pub struct CrosslinkBond {
     pub crossover: u32,
 }
 
+/// A bond a network source states itself (a LAMMPS data file's bond list): its nodes (i < j),
+/// spring constant k (pN/nm) and rest length r0 (nm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GivenBond {
+    pub i: u32,
+    pub j: u32,
+    pub k: f64,
+    pub r0: f64,
+}
+
 /// Bonds in CSR order: sorted by (i, j) with i < j.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Topology {
@@ -40,6 +50,9 @@ pub struct Topology {
     pub crossover: Vec<u32>,
     /// Critical strain of crosslink bonds (None: the fibre value).
     pub crit: Vec<Option<f64>>,
+    /// Spring constant of each bond (pN/nm) when the network source gives it (a data file's
+    /// own bonds); None: the bonds effect derives it from the micromodulus.
+    pub spring: Option<Vec<f64>>,
     /// All crossovers found (empty when the scene has no crosslinks).
     pub crossovers: Vec<Crossover>,
     /// Indices into `crossovers` of the bonded ones.
@@ -82,9 +95,41 @@ impl Topology {
             kind: all.iter().map(|b| b.2).collect(),
             crossover: all.iter().map(|b| b.3).collect(),
             crit: vec![None; all.len()],
+            spring: None,
             pairs,
             crossovers,
             bonded,
+            inc_off,
+            inc,
+        }
+    }
+
+    /// The table of bonds a network source gives with their own spring constants and rest
+    /// lengths; bonds between fibres are crosslinks (of no crossover).
+    pub fn given(net: &Network, given: &[GivenBond]) -> Self {
+        let mut all = given.to_vec();
+        all.sort_by_key(|b| (b.i, b.j));
+        let pairs: Vec<(u32, u32)> = all.iter().map(|b| (b.i, b.j)).collect();
+        let (inc_off, inc) = incidence(net.nodes(), &pairs);
+        let kind = pairs
+            .iter()
+            .map(|&(i, j)| {
+                if net.fibre[i as usize] == net.fibre[j as usize] {
+                    BondKind::Fibre
+                } else {
+                    BondKind::Crosslink
+                }
+            })
+            .collect();
+        Topology {
+            r0: all.iter().map(|b| b.r0).collect(),
+            kind,
+            crossover: vec![NO_CROSSOVER; all.len()],
+            crit: vec![None; all.len()],
+            spring: Some(all.iter().map(|b| b.k).collect()),
+            pairs,
+            crossovers: Vec::new(),
+            bonded: Vec::new(),
             inc_off,
             inc,
         }
