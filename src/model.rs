@@ -35,6 +35,9 @@ pub struct Derived {
     /// What each effect reports (micromodulus, vdW strength number, ...), merged.
     #[serde(flatten)]
     pub effects: serde_json::Map<String, serde_json::Value>,
+    /// What the network source did not use or changed (`Network::notes`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 impl Derived {
@@ -79,7 +82,9 @@ pub fn build_network(scene: &LoadedScene) -> Result<Network> {
     let s = &scene.scene;
     let net = s
         .network
-        .build(s.seed, &scene.path, &|rel: &str| scene.resolve(rel))?;
+        .build(s.seed, &scene.path, s.material.horizon, &|rel: &str| {
+            scene.resolve(rel)
+        })?;
     check_horizon(&scene.path, s.material.horizon, net.spacing)?;
     Ok(net)
 }
@@ -97,8 +102,17 @@ pub fn find_crossovers(scene: &LoadedScene, net: &Network) -> Vec<Crossover> {
 }
 
 /// Bond table of a network under the scene: fibre bonds with `[effects.bonds]`, and the
-/// crosslink bonds of the bonded crossovers with `[effects.crosslinks]`.
-pub fn build_topology(scene: &LoadedScene, net: &Network) -> Topology {
+/// crosslink bonds of the bonded crossovers with `[effects.crosslinks]`; or the bonds the
+/// network source gives (`network::lammps_data`, `bonds = "file"`).
+pub fn build_topology(scene: &LoadedScene, net: &Network) -> Result<Topology> {
+    if let Some(given) = &net.given_bonds {
+        return crate::network::lammps_data::given_topology(scene, net, given);
+    }
+    Ok(horizon_topology(scene, net))
+}
+
+/// Bond table by the horizon and crosslink rules.
+fn horizon_topology(scene: &LoadedScene, net: &Network) -> Topology {
     let s = &scene.scene;
     let h = s.material.horizon;
     let found = s
@@ -138,8 +152,11 @@ impl Model {
         let v = area * net.spacing;
         let n = net.nodes();
         let volume = vec![v; n];
-        let mass = vec![s.material.density * v; n];
-        let topo = build_topology(scene, &net);
+        let mass = net
+            .mass
+            .clone()
+            .unwrap_or_else(|| vec![s.material.density * v; n]);
+        let topo = build_topology(scene, &net)?;
         let breaks = s
             .effects
             .breakage
@@ -311,6 +328,7 @@ impl Model {
             steps,
             counts,
             effects,
+            notes: self.net.notes.clone(),
         }
     }
 }

@@ -68,6 +68,13 @@ pub struct VdwSection {
     pub shift: bool,
     #[serde(default = "d_bonded_pairs")]
     pub bonded_pairs: BondedPairs,
+    /// LAMMPS's own terms instead of α, β, a: pair energy `4 ε ((σ/r)¹² − (σ/r)⁶)` per node
+    /// pair (zJ), whatever the node volumes (`strength` still multiplies it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub epsilon: Option<f64>,
+    /// σ (nm) of the LAMMPS form; given together with `epsilon`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma: Option<f64>,
 }
 
 fn d_one() -> f64 {
@@ -96,17 +103,59 @@ impl Default for VdwSection {
 }
 
 impl VdwSection {
-    /// The pair law of this section.
-    pub fn law(&self) -> LjLaw {
+    /// The pair law of this section per unit volume squared, for nodes of volume `volume`
+    /// (which only matters when the law is given as ε, σ per pair: α = β = 4ε/V², a = σ).
+    pub fn law(&self, volume: f64) -> LjLaw {
+        let (alpha, beta, a) = match (self.epsilon, self.sigma) {
+            (Some(eps), Some(sigma)) => {
+                let per_v2 = 4.0 * eps / (volume * volume);
+                (per_v2, per_v2, sigma)
+            }
+            _ => (self.alpha, self.beta, self.a),
+        };
         LjLaw::new(
-            self.alpha,
-            self.beta,
-            self.a,
+            alpha,
+            beta,
+            a,
             self.strength,
             self.cutoff,
             self.core_radius,
             self.shift,
         )
+    }
+
+    /// The zero-force distance of the section's law (nm).
+    fn zero_force_distance(&self) -> f64 {
+        match self.sigma {
+            Some(sigma) if self.epsilon.is_some() => sigma * 2f64.powf(1.0 / 6.0),
+            _ => self.a * (self.alpha / self.beta).powf(1.0 / 6.0) * 2f64.powf(1.0 / 6.0),
+        }
+    }
+
+    /// ε, σ given: both, positive, and not together with α, β, a.
+    fn validate_lammps_terms(&self, c: &Checker) -> Result<()> {
+        match (self.epsilon, self.sigma) {
+            (None, None) => return Ok(()),
+            (Some(eps), Some(sigma)) => {
+                c.positive("effects.vdw.epsilon", eps)?;
+                c.positive("effects.vdw.sigma", sigma)?;
+            }
+            (Some(_), None) => {
+                return Err(c.fail("effects.vdw.sigma", "absent", "given together with epsilon"))
+            }
+            (None, Some(_)) => {
+                return Err(c.fail("effects.vdw.epsilon", "absent", "given together with sigma"))
+            }
+        }
+        let d = VdwSection::default();
+        if (self.alpha, self.beta, self.a) != (d.alpha, d.beta, d.a) {
+            return Err(c.fail(
+                "effects.vdw.epsilon",
+                "given with alpha, beta or a",
+                "either alpha, beta, a (per unit volume squared) or epsilon, sigma (per pair), not both",
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -118,7 +167,8 @@ impl EffectSection for VdwSection {
         c.positive("effects.vdw.strength", self.strength)?;
         c.positive("effects.vdw.cutoff", self.cutoff)?;
         c.non_negative("effects.vdw.skin", self.skin)?;
-        let r0 = self.a * (self.alpha / self.beta).powf(1.0 / 6.0) * 2f64.powf(1.0 / 6.0);
+        self.validate_lammps_terms(c)?;
+        let r0 = self.zero_force_distance();
         if !(self.core_radius.is_finite() && self.core_radius >= 0.0 && self.core_radius < r0) {
             return Err(c.fail(
                 "effects.vdw.core_radius",
@@ -138,7 +188,12 @@ impl EffectSection for VdwSection {
 
     fn build(&self, setup: &Setup) -> Result<Option<Box<dyn Effect>>> {
         let ctx = &setup.ctx;
-        let mut v = Vdw::new(self.law(), self.skin, self.bonded_pairs, &ctx.net.x0);
+        let volume = ctx
+            .volume
+            .first()
+            .copied()
+            .unwrap_or(setup.material.area() * ctx.net.spacing);
+        let mut v = Vdw::new(self.law(volume), self.skin, self.bonded_pairs, &ctx.net.x0);
         v.section = self.clone();
         // The dimensionless strength: adhesion energy per length of two straight touching
         // fibres over the fracture energy per length ½ E A s_c².
@@ -571,10 +626,16 @@ fn lammps_part(v: &Vdw, settings: &LammpsSettings) -> LammpsPart {
     part.special_bonds = Some(format!(
         "special_bonds   lj {f12} 1.0 1.0 coul {f12} 1.0 1.0"
     ));
-    let sigma = p.a * (p.alpha / p.beta).powf(1.0 / 6.0);
+    let sigma = match (p.epsilon, p.sigma) {
+        (Some(_), Some(s)) => s,
+        _ => p.a * (p.alpha / p.beta).powf(1.0 / 6.0),
+    };
     for (i, vi) in settings.type_volume.iter().enumerate() {
         for (j, vj) in settings.type_volume.iter().enumerate().skip(i) {
-            let eps = p.strength * p.beta * p.beta * vi * vj / (4.0 * p.alpha);
+            let eps = match p.epsilon {
+                Some(e) => p.strength * e,
+                None => p.strength * p.beta * p.beta * vi * vj / (4.0 * p.alpha),
+            };
             part.settings.push(format!(
                 "pair_coeff      {} {} {eps:?} {sigma:?}",
                 i + 1,

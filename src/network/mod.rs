@@ -31,6 +31,15 @@ pub struct Network {
     pub bounds: [Vector3<f64>; 2],
     /// Generator statistics (zero for networks that were read).
     pub stats: GenerationStats,
+    /// What the source did not use or changed, one line each (e.g. sections of a data file
+    /// that perinet does not read); `perinet check` prints them.
+    pub notes: Vec<String>,
+    /// Node masses (ag) when the source gives them (a data file's `Masses`); None: the
+    /// scene's density times the node volume.
+    pub mass: Option<Vec<f64>>,
+    /// The bonds, when the source gives them with their laws (a data file with
+    /// `bonds = "file"`); None: perinet builds them by the horizon rule.
+    pub given_bonds: Option<Vec<topology::GivenBond>>,
 }
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
@@ -66,6 +75,9 @@ impl Network {
             spacing,
             bounds,
             stats: GenerationStats::default(),
+            notes: Vec::new(),
+            mass: None,
+            given_bonds: None,
         }
     }
 

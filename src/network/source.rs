@@ -47,12 +47,14 @@ impl NetworkSource {
         })
     }
 
-    /// Builds the network. `scene` names the scene file in errors; `resolve` turns a path
-    /// written in the scene into a path on disk.
+    /// Builds the network. `scene` names the scene file in errors; `horizon` (nm) is the
+    /// scene's, which a data file's consecutive atoms must respect when perinet builds the
+    /// bonds; `resolve` turns a path written in the scene into a path on disk.
     pub fn build(
         &self,
         seed: u64,
         scene: &Path,
+        horizon: f64,
         resolve: &dyn Fn(&str) -> PathBuf,
     ) -> Result<Network> {
         let net = match self {
@@ -70,7 +72,7 @@ impl NetworkSource {
                 }
                 table::read(&path, t.spacing)?
             }
-            NetworkSource::Lammps(l) => lammps_data::read_network(&resolve(&l.path), l.spacing)?,
+            NetworkSource::Lammps(l) => lammps_data::read_network(&resolve(&l.path), l, horizon)?,
         };
         if net.nodes() == 0 {
             return Err(Error::Network(format!(

@@ -114,7 +114,7 @@ pub struct GenerateReport {
 pub fn generate(scene: &LoadedScene) -> Result<GenerateReport> {
     let net = model::build_network(scene)?;
     let crossovers = model::find_crossovers(scene, &net).len();
-    let topo = model::build_topology(scene, &net);
+    let topo = model::build_topology(scene, &net)?;
     Ok(GenerateReport {
         crossovers,
         bonds: topo.len(),

@@ -106,8 +106,8 @@ mod tests {
             hi: Vector3::new(2.0, 2e5, 2.0),
         };
         let d = parse(&f.to_text(), Path::new("t")).unwrap();
-        assert_eq!(d.atoms[0].3, x[0]);
-        assert_eq!(d.atoms[1].3, x[1]);
-        assert_eq!(d.bond_coeffs[&1].k, 1.0 / 7.0);
+        assert_eq!(d.atoms[0].x, x[0]);
+        assert_eq!(d.atoms[1].x, x[1]);
+        assert_eq!(d.harmonic()[&1].k, 1.0 / 7.0);
     }
 }

@@ -12,7 +12,7 @@ use crate::effects::interchange::{LammpsPart, LammpsSettings};
 use crate::error::{Error, Result};
 use crate::loading::LoadSetup;
 use crate::model::Model;
-use crate::network::lammps_data::LammpsData;
+use crate::network::lammps_data::{BondSource, LammpsData, MassSource};
 use crate::scene::{LoadedScene, NetworkSource, Scene};
 use data::DataFile;
 use nalgebra::Vector3;
@@ -260,6 +260,8 @@ fn scene_text(
     out.network = NetworkSource::Lammps(LammpsData {
         path: DATA_FILE.into(),
         spacing: Some(model.net.spacing),
+        bonds: BondSource::Horizon,
+        masses: MassSource::File,
     });
     out.run.dt = Some(dt);
     if opts.steps.is_some() {
