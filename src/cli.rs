@@ -128,6 +128,17 @@ pub enum Command {
         /// Refuse breakage that needs more `fix bond/break` commands than this.
         #[arg(long, default_value_t = 4096)]
         max_break_types: usize,
+        /// Bin the bond coefficients (K, r0, critical strain) into types at this relative
+        /// tolerance, e.g. 1e-3, so that breakage needs fewer `fix bond/break` commands; prints
+        /// the number of types and the force and energy error the binning causes.
+        #[arg(long)]
+        bin_tolerance: Option<f64>,
+        /// Points of each bond table (contact branch, `bond_style table`).
+        #[arg(long, default_value_t = lammps::BOND_TABLE_POINTS)]
+        bond_table_points: usize,
+        /// Points of the vdW pair table (capped LJ core, `pair_style table`).
+        #[arg(long, default_value_t = lammps::PAIR_TABLE_POINTS)]
+        pair_table_points: usize,
     },
 }
 
@@ -234,6 +245,9 @@ pub fn run(cli: Cli) -> Result<()> {
             dump_bonds,
             drop,
             max_break_types,
+            bin_tolerance,
+            bond_table_points,
+            pair_table_points,
         } => {
             let opts = ExportOptions {
                 deck: match deck {
@@ -246,6 +260,9 @@ pub fn run(cli: Cli) -> Result<()> {
                 thermo_every,
                 dump_bonds,
                 max_break_types,
+                bin_tolerance,
+                bond_table_points,
+                pair_table_points,
             };
             export_lammps(&scene, &out, strain, &drop, opts)
         }
@@ -321,6 +338,9 @@ fn export_lammps(
     e.write(out)?;
     for w in &e.warnings {
         eprintln!("warning: {w}");
+    }
+    for n in &e.notes {
+        println!("note: {n}");
     }
     let st = &e.stats;
     let parts: String = st

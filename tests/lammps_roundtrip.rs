@@ -33,6 +33,10 @@ fn exported_scene_rebuilds_the_same_model() {
         assert_eq!(a.net.spacing.to_bits(), b.net.spacing.to_bits());
         assert_eq!(a.topo.pairs, b.topo.pairs, "{case}: bonds");
         assert_eq!(a.topo.crit, b.topo.crit, "{case}: critical strains");
+        assert_eq!(
+            a.mass, b.mass,
+            "{case}: node masses (from the file's Masses)"
+        );
         let (ba, bb) = (a.get::<Bonds>().unwrap(), b.get::<Bonds>().unwrap());
         let k = |m: &Bonds| (0..m.len()).map(|i| m.stiffness(i)).collect::<Vec<f64>>();
         assert_eq!(k(ba), k(bb));
@@ -47,14 +51,87 @@ fn exported_scene_rebuilds_the_same_model() {
 }
 
 #[test]
-fn contact_is_refused_unless_dropped() {
-    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/s2_biaxial_vdw.toml");
+fn contact_is_exported_as_bond_tables() {
+    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("validation/cases/i_contact.toml");
     let ls = LoadedScene::from_file(&src).unwrap();
-    assert!(ls.scene.effects.contact.is_some());
     let (ok, warnings) = lammps::compatible_scene(&ls);
-    assert!(ok.scene.effects.contact.is_none());
-    assert_eq!(warnings.len(), 1);
-    assert!(warnings[0].contains("[effects.contact] dropped"));
+    assert!(ok.scene.effects.contact.is_some() && warnings.is_empty());
+    let m = Model::build(&ok).unwrap();
+    let e = lammps::export(&ok, &m, &ExportOptions::default()).unwrap();
+    assert!(
+        e.deck.contains("bond_style      table linear"),
+        "{}",
+        e.deck
+    );
+    let tables = e.stats.stat("bond tables");
+    assert!(tables > 0 && e.files.len() == tables);
+    // every table holds the onset and r0 as points, and its lines are N long
+    let (name, text) = &e.files[0];
+    assert!(name.starts_with("bond_tables/") && text.contains("\nN 1001 EQ "));
+    assert!(
+        !e.data.contains("Bond Coeffs"),
+        "tables replace harmonic coefficients"
+    );
+}
+
+/// Binned types: fewer, every coefficient within the tolerance, and the scene the export writes
+/// reads the binned bonds back (`bonds = "file"`), so perinet runs exactly the binned deck.
+#[test]
+fn binned_types_are_within_tolerance_and_read_back() {
+    use perinet::effects::interchange::bonds::{assign_types, binned_laws, exact_laws};
+    let dir = tempfile::tempdir().unwrap();
+    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("validation/cases/d_breakage.toml");
+    let ls = LoadedScene::from_file(&src).unwrap();
+    let m = Model::build(&ls).unwrap();
+    let b = m.get::<Bonds>().unwrap();
+    let tol = 1e-2;
+    let exact = exact_laws(b, &m.topo);
+    let binned = binned_laws(b, &m.topo, &m.ctx(), ls.material.bond_length_floor, tol);
+    for (e, n) in exact.iter().zip(&binned) {
+        assert!((e.k - n.k).abs() <= tol * e.k * (1.0 + 1e-12));
+        assert!((e.r0 - n.r0).abs() <= tol * e.r0 * (1.0 + 1e-12));
+    }
+    let (te, tb) = (
+        assign_types(&exact, &m.topo).types.len(),
+        assign_types(&binned, &m.topo).types.len(),
+    );
+    assert!(tb < te / 2, "{tb} binned types of {te}");
+    let opts = ExportOptions {
+        deck: DeckKind::Run,
+        bin_tolerance: Some(tol),
+        ..Default::default()
+    };
+    let e = lammps::export(&ls, &m, &opts).unwrap();
+    assert_eq!(e.stats.stat("bond types"), tb);
+    assert!(e
+        .notes
+        .iter()
+        .any(|n| n.contains("binned at relative tolerance")));
+    e.write(dir.path()).unwrap();
+    assert!(e.scene.contains("bonds = \"file\""), "{}", e.scene);
+    let back = LoadedScene::from_file(&dir.path().join(lammps::SCENE_FILE)).unwrap();
+    let r = Model::build(&back).unwrap();
+    let rb = r.get::<Bonds>().unwrap();
+    assert_eq!(r.topo.pairs, m.topo.pairs);
+    for (k, law) in binned.iter().enumerate() {
+        assert_eq!(rb.stiffness(k), 2.0 * law.k, "bond {k}: k = 2K of its type");
+        assert_eq!(r.topo.r0[k], law.r0);
+        assert_eq!(
+            r.topo.r0[k] + rb.critical_stretch(k),
+            law.rmax.unwrap(),
+            "bond {k}: the deck's critical length"
+        );
+    }
+    // A bad tolerance is refused with the allowed range.
+    let bad = ExportOptions {
+        bin_tolerance: Some(0.7),
+        ..Default::default()
+    };
+    let err = lammps::export(&ls, &m, &bad).err().unwrap().to_string();
+    assert!(
+        err.contains("--bin-tolerance") && err.contains("(0, 0.5)"),
+        "{err}"
+    );
 }
 
 #[test]

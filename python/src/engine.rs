@@ -363,6 +363,7 @@ pub fn export_lammps(
         "deck": out.join(e.deck_name),
         "scene": out.join(lammps::SCENE_FILE),
         "warnings": warnings,
+        "notes": e.notes,
     })
     .to_string())
 }

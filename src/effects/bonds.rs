@@ -15,16 +15,14 @@
 
 use super::breakage::BreakState;
 use super::contact::ContactLaw;
-use super::interchange::{DataSections, LammpsPart, LammpsSettings};
+use super::interchange::{LammpsPart, LammpsSettings};
 use super::{Ctx, Effect, EffectSection, Sections, Setup, MIN_LEN};
-use crate::error::{Checker, Error, Result};
+use crate::error::{Checker, Result};
 use crate::material::{Material, Micromodulus};
 use crate::network::topology::{Topology, HORIZON_TOL};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::{HashMap, HashSet};
-use std::fmt::Write as _;
 
 /// Name of the bonds' cut-force part (`force_x_bond_pN`).
 pub const NAME: &str = "bond";
@@ -74,14 +72,6 @@ pub fn micromodulus(mat: &Material, spacing: f64) -> MicroModulus {
         }
     };
     MicroModulus { c, m }
-}
-
-/// A LAMMPS harmonic bond type: E = K (r − r0)², broken past `rmax` when breakage is on.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HarmonicType {
-    pub k: f64,
-    pub r0: f64,
-    pub rmax: Option<f64>,
 }
 
 /// Nodes per chunk of the local-bond kernel: small enough that a chunk's forces and positions
@@ -355,42 +345,6 @@ impl Bonds {
                 }
             });
     }
-
-    /// The bond type table of a LAMMPS export: harmonic K = k/2 and r0 = |ξ| per bond, types
-    /// deduplicated on the bit patterns of (K, r0, critical length) and, with breakage,
-    /// coloured so that no two bonds of one breakable type share an atom (`fix bond/break`
-    /// breaks at most one bond per atom per type and check; with this colouring it never has
-    /// to choose). Returns (K, r0, critical length) per type and the type of each bond.
-    fn lammps_types(&self, topo: &Topology) -> (Vec<HarmonicType>, Vec<u32>) {
-        let mut types: Vec<HarmonicType> = Vec::new();
-        let mut type_of: HashMap<([u64; 3], u32), u32> = HashMap::new();
-        let mut used: HashSet<([u64; 3], u32, u32)> = HashSet::new();
-        let mut bond_type = Vec::with_capacity(self.len());
-        for (b, &(i, j)) in topo.pairs.iter().enumerate() {
-            let k = 0.5 * self.k[b];
-            let r0 = topo.r0[b];
-            let dr = self.params[b].dr_crit;
-            let rmax = dr.is_finite().then_some(r0 + dr);
-            let key = [k.to_bits(), r0.to_bits(), rmax.map_or(0, f64::to_bits)];
-            let colour = if rmax.is_some() {
-                let mut c = 0u32;
-                while used.contains(&(key, i, c)) || used.contains(&(key, j, c)) {
-                    c += 1;
-                }
-                used.insert((key, i, c));
-                used.insert((key, j, c));
-                c
-            } else {
-                0
-            };
-            let t = *type_of.entry((key, colour)).or_insert_with(|| {
-                types.push(HarmonicType { k, r0, rmax });
-                types.len() as u32
-            });
-            bond_type.push(t);
-        }
-        (types, bond_type)
-    }
 }
 
 /// Bonds crossing plane `k` (x = 0 or y = 0 by reference position) with the sign of their
@@ -494,52 +448,6 @@ impl Effect for Bonds {
     }
 
     fn lammps(&self, ctx: &Ctx, settings: &LammpsSettings) -> Result<LammpsPart> {
-        let topo = ctx.topo;
-        let (types, bond_type) = self.lammps_types(topo);
-        let mut part = LammpsPart::default();
-        if self.is_empty() {
-            return Ok(part);
-        }
-        let break_fixes = types.iter().filter(|t| t.rmax.is_some()).count();
-        if break_fixes > settings.max_break_types {
-            return Err(Error::Other(format!(
-                "breakage needs {break_fixes} bond types, hence {break_fixes} `fix bond/break` commands \
-                 (LAMMPS breaks bonds per type, and every bond here has its own critical length); the limit \
-                 is {} (--max-break-types). Each such fix loops over all bonds every step and keeps its own \
-                 per-atom arrays, so this is impractical at this size: export without breakage \
-                 (--drop breakage), or raise the limit",
-                settings.max_break_types
-            )));
-        }
-        part.styles.push("bond_style      harmonic".into());
-        part.energy = Some("ebond");
-        let mut coeffs = String::new();
-        for (t, ty) in types.iter().enumerate() {
-            let _ = writeln!(coeffs, "{} {:?} {:?}", t + 1, ty.k, ty.r0);
-        }
-        let mut list = String::new();
-        for (b, (&t, &(i, j))) in bond_type.iter().zip(&topo.pairs).enumerate() {
-            let _ = writeln!(list, "{} {t} {} {}", b + 1, i + 1, j + 1);
-        }
-        part.data = DataSections {
-            counts: vec![
-                format!("{} bonds", topo.len()),
-                format!("{} bond types", types.len()),
-            ],
-            coeffs: vec![("Bond Coeffs # harmonic".into(), coeffs)],
-            topology: vec![("Bonds".into(), list)],
-        };
-        // Ghost atoms must reach every bond partner (and, for fix bond/break, two bonds away).
-        let longest = types
-            .iter()
-            .map(|t| t.rmax.unwrap_or(1.5 * t.r0))
-            .fold(0.0f64, f64::max);
-        part.ghost_reach = 2.0 * longest + 2.0;
-        if break_fixes > 0 {
-            super::breakage::lammps_fixes(&mut part, &types, topo);
-        }
-        part.stats = vec![("bonds", topo.len()), ("bond types", types.len())];
-        part.stats.push(("fix bond/break", break_fixes));
-        Ok(part)
+        super::interchange::bonds::lammps_part(self, ctx, settings)
     }
 }

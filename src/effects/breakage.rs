@@ -170,7 +170,7 @@ impl BreakState {
 /// neighbourhood of the busiest atom.
 pub fn lammps_fixes(
     part: &mut super::interchange::LammpsPart,
-    types: &[super::bonds::HarmonicType],
+    types: &[super::interchange::bonds::BondType],
     topo: &Topology,
 ) {
     let max12 = (0..topo.nodes()).map(|p| topo.degree(p)).max().unwrap_or(0);

@@ -2,7 +2,8 @@
 //! (default −0.10) a bond gains a stiffer branch, `f = k κ (s − s_k) ℓ`, on top of its elastic
 //! force. It keeps acting after the bond has broken (contact is not subject to breakage), so
 //! broken fibres still do not pass through each other along their former bonds. The bond
-//! kernel applies it (a compile-time variant); this module owns the section and the law.
+//! kernel applies it (a compile-time variant); this module owns the section and the law. In a
+//! LAMMPS export the bonds become `bond_style table` (`interchange::bonds`).
 
 use crate::error::{Checker, Result};
 use serde::{Deserialize, Serialize};
@@ -37,10 +38,6 @@ impl super::EffectSection for Contact {
         all.require_bonds(c, "contact")?;
         c.within("effects.contact.strain", self.strain, -0.99, 0.0)?;
         c.non_negative("effects.contact.stiffness", self.stiffness)
-    }
-
-    fn lammps_unsupported(&self) -> Option<&'static str> {
-        Some("LAMMPS bond_style harmonic has no compression branch")
     }
 }
 

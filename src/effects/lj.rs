@@ -130,6 +130,11 @@ impl LjLaw {
         self.curvature(r).max(0.0)
     }
 
+    /// The coefficients (c12, c6) of `w = c12 r⁻¹² − c6 r⁻⁶` (α a¹² and β a⁶ times strength).
+    pub fn coefficients(&self) -> (f64, f64) {
+        (self.c12, self.c6)
+    }
+
     /// Zero-force distance 2^{1/6} (α/β)^{1/6} a.
     pub fn zero_force_distance(&self) -> f64 {
         (2.0 * self.c12 / self.c6).powf(1.0 / 6.0)

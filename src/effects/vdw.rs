@@ -260,6 +260,11 @@ impl Vdw {
         }
     }
 
+    /// The scene section this effect was built from.
+    pub fn section(&self) -> &VdwSection {
+        &self.section
+    }
+
     /// Number of (ordered) pairs in the list.
     pub fn list_len(&self) -> usize {
         self.nbr.len()
@@ -603,73 +608,9 @@ impl Effect for Vdw {
         })
     }
 
-    fn lammps(&self, _ctx: &Ctx, settings: &LammpsSettings) -> Result<LammpsPart> {
-        Ok(lammps_part(self, settings))
+    fn lammps(&self, ctx: &Ctx, settings: &LammpsSettings) -> Result<LammpsPart> {
+        super::interchange::vdw::lammps_part(self, ctx, settings)
     }
-}
-
-/// vdW in LAMMPS: `pair_style lj/cut` with σ = a (α/β)^{1/6} and ε = strength β² V_p V_q/(4α)
-/// per atom-type pair, intra-fibre pairs excluded by molecule, crosslink-bonded pairs by
-/// `special_bonds`.
-fn lammps_part(v: &Vdw, settings: &LammpsSettings) -> LammpsPart {
-    let mut part = LammpsPart::default();
-    let p = &v.section;
-    part.styles
-        .push(format!("pair_style      lj/cut {:?}", p.cutoff));
-    let f12 = match v.rule {
-        BondedPairs::Include => "1.0",
-        _ => "0.0",
-    };
-    // 1-2 pairs of different fibres are crosslink-bonded pairs; along a fibre the molecule
-    // exclusion removes every pair anyway. Coulomb weights match so that LAMMPS keeps only
-    // 1-2 special lists (1-3 and 1-4 weights of 1 need none).
-    part.special_bonds = Some(format!(
-        "special_bonds   lj {f12} 1.0 1.0 coul {f12} 1.0 1.0"
-    ));
-    let sigma = match (p.epsilon, p.sigma) {
-        (Some(_), Some(s)) => s,
-        _ => p.a * (p.alpha / p.beta).powf(1.0 / 6.0),
-    };
-    for (i, vi) in settings.type_volume.iter().enumerate() {
-        for (j, vj) in settings.type_volume.iter().enumerate().skip(i) {
-            let eps = match p.epsilon {
-                Some(e) => p.strength * e,
-                None => p.strength * p.beta * p.beta * vi * vj / (4.0 * p.alpha),
-            };
-            part.settings.push(format!(
-                "pair_coeff      {} {} {eps:?} {sigma:?}",
-                i + 1,
-                j + 1
-            ));
-        }
-    }
-    part.settings.push(format!(
-        "pair_modify     shift {}",
-        if p.shift { "yes" } else { "no" }
-    ));
-    part.neighbor = vec![
-        format!("neighbor        {:?} bin", p.skin),
-        "neigh_modify    every 1 delay 0 check yes exclude molecule/intra all".into(),
-    ];
-    part.energy = Some("evdwl");
-    part.forces_deck = vec![
-        "compute         vdwx negx group/group posx pair yes".into(),
-        "compute         vdwy negy group/group posy pair yes".into(),
-    ];
-    part.forces_thermo = vec!["c_vdwx[1]".into(), "c_vdwy[2]".into()];
-    for (plane, c) in [("x0", "vdwx"), ("y0", "vdwy")] {
-        part.forces_prints.push(format!(
-            "cut_force_vdw_{plane}_pN $(c_{c}[1]:%.17g) $(c_{c}[2]:%.17g) $(c_{c}[3]:%.17g)"
-        ));
-    }
-    if p.core_radius > 0.0 {
-        part.warnings.push(format!(
-            "effects.vdw.core_radius = {} nm: lj/cut has no capped core; forces differ for any \
-             LJ-active pair closer than that",
-            p.core_radius
-        ));
-    }
-    part
 }
 
 /// Adhesion energy per unit length (zJ/nm, positive) of two parallel straight fibres of node

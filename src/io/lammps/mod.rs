@@ -48,7 +48,21 @@ pub struct ExportOptions {
     pub dump_bonds: bool,
     /// Largest number of `fix bond/break` commands (one per breakable bond type) to write.
     pub max_break_types: usize,
+    /// Bin bond coefficients (K, r0, critical strain) into types at this relative tolerance,
+    /// so that breakage needs fewer `fix bond/break` commands (cluster decks).
+    pub bin_tolerance: Option<f64>,
+    /// Points of each bond table (contact branch) and of the vdW pair table (capped core).
+    pub bond_table_points: usize,
+    pub pair_table_points: usize,
 }
+
+/// Default points of a bond table: the force is exact at any size, the energy within
+/// K (1 + κ) h²/4 with h ≈ 1.3 r0 / 1000.
+pub const BOND_TABLE_POINTS: usize = 1001;
+/// Default points of the vdW pair table: f/r is interpolated linearly in r²; with 100,001
+/// points over r² ∈ (0, 9 nm²] the error is ~1e-7 of the force near the core radius and
+/// ~3e-5 of the core force at 0.07 nm.
+pub const PAIR_TABLE_POINTS: usize = 100_001;
 
 impl Default for ExportOptions {
     fn default() -> Self {
@@ -60,17 +74,23 @@ impl Default for ExportOptions {
             thermo_every: None,
             dump_bonds: false,
             max_break_types: 4096,
+            bin_tolerance: None,
+            bond_table_points: BOND_TABLE_POINTS,
+            pair_table_points: PAIR_TABLE_POINTS,
         }
     }
 }
 
 /// Sizes of an export, for messages and tests.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct ExportStats {
     pub atoms: usize,
     pub atom_types: usize,
     /// What the effects wrote, e.g. ("bond types", 12), in effect order.
     pub parts: Vec<(&'static str, usize)>,
+    /// How far tabulated laws may be from perinet's at the exported state
+    /// (`effects::interchange::bounds`).
+    pub bounds: Vec<(&'static str, f64)>,
     pub steps: u64,
 }
 
@@ -83,6 +103,15 @@ impl ExportStats {
             .map(|(_, n)| n)
             .sum()
     }
+
+    /// A bound the effects reported (`effects::interchange::bounds`); 0 when none did.
+    pub fn bound(&self, what: &str) -> f64 {
+        self.bounds
+            .iter()
+            .filter(|(w, _)| *w == what)
+            .map(|(_, b)| b)
+            .sum()
+    }
 }
 
 /// An export in memory: the texts of the files it writes.
@@ -93,6 +122,10 @@ pub struct Export {
     /// A perinet scene with the same physics whose network is the data file.
     pub scene: String,
     pub warnings: Vec<String>,
+    /// What the effects report about the export (binning errors, capped pairs, tables).
+    pub notes: Vec<String>,
+    /// Further files (tables), relative to the export folder.
+    pub files: Vec<(String, String)>,
     pub stats: ExportStats,
 }
 
@@ -103,6 +136,13 @@ impl Export {
         crate::io::atomic::write(&dir.join(DATA_FILE), self.data.as_bytes())?;
         crate::io::atomic::write(&dir.join(self.deck_name), self.deck.as_bytes())?;
         crate::io::atomic::write(&dir.join(SCENE_FILE), self.scene.as_bytes())?;
+        for (name, text) in &self.files {
+            let path = dir.join(name);
+            if let Some(parent) = path.parent() {
+                std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+            }
+            crate::io::atomic::write(&path, text.as_bytes())?;
+        }
         Ok(())
     }
 }
@@ -157,12 +197,27 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
             x.len()
         )));
     }
+    if let Some(tol) = opts.bin_tolerance {
+        if !(tol.is_finite() && tol > 0.0 && tol < 0.5) {
+            return Err(Error::Invalid {
+                path: scene.path.clone(),
+                field: "--bin-tolerance".into(),
+                value: tol.to_string(),
+                allowed: "a relative tolerance in (0, 0.5), e.g. 1e-3".into(),
+            });
+        }
+    }
     let (atom_type, type_volume, masses) = atom_types(model);
     let settings = LammpsSettings {
         deck: opts.deck,
         atom_type: &atom_type,
         type_volume: &type_volume,
         max_break_types: opts.max_break_types,
+        positions: x,
+        material: &scene.material,
+        bin_tolerance: opts.bin_tolerance,
+        bond_table_points: opts.bond_table_points,
+        pair_table_points: opts.pair_table_points,
     };
     let ctx = model.ctx();
     let parts: Vec<LammpsPart> = model
@@ -178,6 +233,8 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
             e => e,
         })?;
     let warnings: Vec<String> = parts.iter().flat_map(|p| p.warnings.clone()).collect();
+    let notes: Vec<String> = parts.iter().flat_map(|p| p.notes.clone()).collect();
+    let files: Vec<(String, String)> = parts.iter().flat_map(|p| p.files.clone()).collect();
     let data = data_file(scene, model, x, atom_type, masses, &parts);
 
     let dt = crate::integrate::stable::choose(scene, model)?;
@@ -188,6 +245,7 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
         model,
         parts: &parts,
         warnings: &warnings,
+        notes: &notes,
         dt: dt.dt,
         steps,
         dump_every: opts.dump_every.unwrap_or(history_steps).max(1),
@@ -205,10 +263,13 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
         deck_name,
         scene,
         warnings,
+        notes,
+        files,
         stats: ExportStats {
             atoms: n,
             atom_types: type_volume.len(),
             parts: parts.iter().flat_map(|p| p.stats.clone()).collect(),
+            bounds: parts.iter().flat_map(|p| p.bounds.clone()).collect(),
             steps,
         },
     })
@@ -248,6 +309,17 @@ fn data_file(
     .to_text()
 }
 
+/// Whether a perinet scene reading the binned data file's bonds (`bonds = "file"`) is the
+/// binned deck: the file carries K and r0; the critical strain of each bond follows from the
+/// scene, which holds only for one value per kind (no random crosslink strains).
+fn binned_file_is_the_model(scene: &LoadedScene) -> bool {
+    scene
+        .effects
+        .crosslinks
+        .as_ref()
+        .is_none_or(|x| x.critical_strain_sd == 0.0 && x.fraction == 1.0)
+}
+
 /// The perinet scene of the export: the same physics, the network read from the data file.
 fn scene_text(
     scene: &LoadedScene,
@@ -257,10 +329,15 @@ fn scene_text(
     steps: u64,
 ) -> Result<String> {
     let mut out: Scene = scene.scene.clone();
+    let file_bonds = opts.bin_tolerance.is_some() && binned_file_is_the_model(scene);
     out.network = NetworkSource::Lammps(LammpsData {
         path: DATA_FILE.into(),
         spacing: Some(model.net.spacing),
-        bonds: BondSource::Horizon,
+        bonds: if file_bonds {
+            BondSource::File
+        } else {
+            BondSource::Horizon
+        },
         masses: MassSource::File,
     });
     out.run.dt = Some(dt);
@@ -271,12 +348,23 @@ fn scene_text(
     }
     let body = toml::to_string(&out)
         .map_err(|e| Error::Other(format!("cannot write the exported scene: {e}")))?;
-    let note = if opts.positions.is_some() {
+    let mut note = String::from(if opts.positions.is_some() {
         "# The data file holds the exported (deformed) positions: this scene's reference state is\n\
          # that state, not the original reference.\n"
     } else {
         ""
-    };
+    });
+    if file_bonds {
+        note.push_str(
+            "# The deck's bond coefficients are binned; this scene reads them from the data file\n\
+             # (bonds = \"file\"), so it is the binned model, not the original scene.\n",
+        );
+    } else if opts.bin_tolerance.is_some() {
+        note.push_str(
+            "# The deck's bond coefficients are binned, but this scene rebuilds the exact bonds:\n\
+             # crosslink critical strains drawn at random cannot be read back from a data file.\n",
+        );
+    }
     Ok(format!(
         "# perinet scene written by `perinet export-lammps` from {}:\n\
          # the same physics as the LAMMPS deck beside it, network read from {DATA_FILE}.\n{note}\n{body}",
@@ -289,6 +377,7 @@ struct DeckInput<'a> {
     model: &'a Model,
     parts: &'a [LammpsPart],
     warnings: &'a [String],
+    notes: &'a [String],
     dt: f64,
     steps: u64,
     dump_every: u64,
@@ -353,6 +442,9 @@ fn common(d: &DeckInput, kind: &str) -> String {
     );
     for w in d.warnings {
         let _ = writeln!(o, "# WARNING: {w}");
+    }
+    for n in d.notes {
+        let _ = writeln!(o, "# NOTE: {n}");
     }
     o.push('\n');
     o.push_str("units           nano\natom_style      molecular\nboundary        s s s\nnewton          on\natom_modify     map array sort 0 0.0\n");
