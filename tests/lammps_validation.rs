@@ -10,11 +10,14 @@
 
 use nalgebra::Vector3;
 use perinet::effects::bending::Angles;
+use perinet::effects::bonds::Bonds;
+use perinet::effects::interchange::bounds;
+use perinet::effects::interchange::lj_table::PairTable;
+use perinet::effects::interchange::vdw::{lj_pairs_within, pair_table, table_bounds};
 use perinet::effects::vdw::Vdw;
 use perinet::integrate::Simulation;
 use perinet::io::lammps::{self, DeckKind, ExportOptions};
 use perinet::model::Model;
-use perinet::network::topology::BondKind;
 use perinet::scene::LoadedScene;
 use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write as _;
@@ -35,6 +38,17 @@ const HISTORY_TOL: f64 = 1e-8;
 /// within rounding. Past total failure fragments collide and the dynamics turn chaotic (and
 /// LJ pairs reach perinet's capped core), which is why the run stops at 200 steps.
 const MPI_TOL: f64 = 1e-8;
+/// Runs whose deck carries a table (the capped core): the tables' forces differ from the law
+/// between their points (bounded per state, see the forces cases), and the trajectories follow.
+/// These start from the exact tolerances; `trajectory_case` widens them by the table's
+/// interpolation bound carried along the run ([`propagated`]).
+const TABLE_RUN_TOLS: Tols = Tols {
+    position: POSITION_TOL,
+    history: HISTORY_TOL,
+    energy: HISTORY_TOL,
+    kinetic: HISTORY_TOL,
+    propagate: true,
+};
 
 struct Row {
     case: String,
@@ -42,11 +56,17 @@ struct Row {
     error: f64,
     tol: f64,
     unit: &'static str,
+    /// A precondition (a count that must reach `tol`), not an error bounded by it.
+    at_least: bool,
 }
 
 impl Row {
     fn pass(&self) -> bool {
-        self.error.is_finite() && self.error <= self.tol
+        if self.at_least {
+            self.error >= self.tol
+        } else {
+            self.error.is_finite() && self.error <= self.tol
+        }
     }
 }
 
@@ -58,21 +78,37 @@ struct Report {
 
 impl Report {
     fn row(&mut self, case: &str, quantity: &str, error: f64, tol: f64, unit: &'static str) {
-        println!(
-            "{case:28} {quantity:48} {error:10.3e} <= {tol:8.1e} {}",
-            if error.is_finite() && error <= tol {
-                "pass"
-            } else {
-                "FAIL"
-            }
-        );
-        self.rows.push(Row {
+        self.push(case, quantity, error, tol, unit, false);
+    }
+
+    /// A precondition: `count` must be at least `min` for the case to test what it claims.
+    fn at_least(&mut self, case: &str, quantity: &str, count: usize, min: usize) {
+        self.push(case, quantity, count as f64, min as f64, "", true);
+    }
+
+    fn push(
+        &mut self,
+        case: &str,
+        quantity: &str,
+        error: f64,
+        tol: f64,
+        unit: &'static str,
+        at_least: bool,
+    ) {
+        let row = Row {
             case: case.into(),
             quantity: quantity.into(),
             error,
             tol,
             unit,
-        });
+            at_least,
+        };
+        println!(
+            "{case:28} {quantity:48} {error:10.3e} {} {tol:8.1e} {}",
+            if at_least { ">=" } else { "<=" },
+            if row.pass() { "pass" } else { "FAIL" }
+        );
+        self.rows.push(row);
     }
 
     fn markdown(&self, lmp_version: &str) -> String {
@@ -85,15 +121,19 @@ impl Report {
         );
         s.push_str("| case | quantity | max error | tolerance | pass |\n|---|---|---|---|---|\n");
         for r in &self.rows {
+            let (error, tol) = if r.at_least {
+                (format!("{}", r.error), format!("≥ {}", r.tol))
+            } else {
+                (
+                    format!("{:.3e}{}", r.error, r.unit),
+                    format!("{}{}", short(r.tol), r.unit),
+                )
+            };
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.3e}{} | {:.0e}{} | {} |",
+                "| {} | {} | {error} | {tol} | {} |",
                 r.case,
                 r.quantity.replace('|', "\\|"),
-                r.error,
-                r.unit,
-                r.tol,
-                r.unit,
                 if r.pass() { "yes" } else { "**NO**" }
             );
         }
@@ -104,6 +144,17 @@ impl Report {
             }
         }
         s
+    }
+}
+
+/// A tolerance as written in the report: one significant digit when it is a round power of ten,
+/// else three.
+fn short(t: f64) -> String {
+    let one = format!("{t:.0e}");
+    if one.parse::<f64>() == Ok(t) {
+        one
+    } else {
+        format!("{t:.2e}")
     }
 }
 
@@ -205,11 +256,16 @@ fn jitter(seed: u64, i: u64) -> f64 {
 
 /// Uniform strain (1 %, −0.4 %) about the origin plus a seeded field of amplitude 0.02 nm.
 fn deformed(x0: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+    jittered(x0, 1.01, 0.996)
+}
+
+/// x and y scaled by `sx`, `sy` about the origin, plus a seeded field of amplitude 0.02 nm.
+fn jittered(x0: &[Vector3<f64>], sx: f64, sy: f64) -> Vec<Vector3<f64>> {
     x0.iter()
         .enumerate()
         .map(|(i, p)| {
             let d = Vector3::from_fn(|k, _| 0.02 * jitter(17, 3 * i as u64 + k as u64));
-            Vector3::new(p.x * 1.01, p.y * 0.996, p.z) + d
+            Vector3::new(p.x * sx, p.y * sy, p.z) + d
         })
         .collect()
 }
@@ -343,27 +399,6 @@ fn rel(a: f64, b: f64) -> f64 {
     }
 }
 
-/// Closest pair of nodes of different fibres that LJ acts on (not crosslink-bonded) at `x`,
-/// among the pairs of the vdW Verlet list (which holds every pair within cutoff + skin).
-fn min_lj_distance(model: &Model, x: &[Vector3<f64>]) -> f64 {
-    let Some(vd) = model.get::<Vdw>() else {
-        return f64::INFINITY;
-    };
-    let t = &model.topo;
-    let broken = |k: usize| model.breaks.as_ref().is_some_and(|b| b.is_broken(k));
-    let mut best = f64::INFINITY;
-    for (i, j) in vd.pairs() {
-        let (i, j) = (i as usize, j as usize);
-        let bonded = t
-            .between(i, j)
-            .is_some_and(|k| t.kind[k] == BondKind::Crosslink && !broken(k));
-        if !bonded {
-            best = best.min((x[i] - x[j]).norm());
-        }
-    }
-    best
-}
-
 /// Smallest sin θ over the intact angle terms at `x` (∞ without bending): LAMMPS's
 /// `angle_style harmonic` clamps sin θ at 0.001, perinet does not.
 fn min_angle_sine(model: &Model, x: &[Vector3<f64>]) -> f64 {
@@ -402,56 +437,134 @@ fn angle_row(report: &mut Report, case: &str, sine: f64) {
     }
 }
 
-/// LJ pairs must stay above perinet's capped core for the two codes to be comparable.
-fn core_row(report: &mut Report, case: &str, model: &Model, x: &[Vector3<f64>]) {
-    if let Some(vd) = model.get::<Vdw>() {
-        let core = vd.law.r_core;
-        if core > 0.0 {
-            let d = min_lj_distance(model, x);
-            report.row(
-                case,
-                "capped core inactive: core radius / closest LJ pair",
-                core / d,
-                1.0,
-                "",
-            );
+/// The states a forces case compares.
+#[derive(Clone, Copy, PartialEq)]
+enum State {
+    Reference,
+    /// (1 %, −0.4 %) plus a random field: see [`deformed`].
+    Deformed,
+    /// 15 % compression in x and y plus the same random field: bonds past the contact onset.
+    Compressed,
+}
+
+impl State {
+    fn name(self) -> &'static str {
+        match self {
+            State::Reference => "reference",
+            State::Deformed => "deformed",
+            State::Compressed => "compressed",
+        }
+    }
+
+    fn positions(self, x0: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+        match self {
+            State::Reference => x0.to_vec(),
+            State::Deformed => deformed(x0),
+            State::Compressed => jittered(x0, 0.85, 0.85),
         }
     }
 }
 
-fn forces_case(report: &mut Report, work: &Path, case: &str, label: &str) {
-    for state in ["reference", "deformed"] {
-        let name = format!("{label} {state}");
-        let (dir, ls) = stage(work, case, &format!("{case}_{state}"));
+/// LJ-active pairs inside the capped core at `x` (0 without vdW or core).
+fn pairs_in_core(model: &Model, x: &[Vector3<f64>]) -> usize {
+    match model.get::<Vdw>() {
+        Some(v) if v.law.r_core > 0.0 => lj_pairs_within(v, &model.ctx(), x, v.law.r_core).len(),
+        _ => 0,
+    }
+}
+
+/// A precondition row when the case must exercise the capped core, else a note of the count.
+fn in_core_row(report: &mut Report, name: &str, count: usize, min: usize, when: &str) {
+    if min > 0 {
+        report.at_least(
+            name,
+            &format!("LJ pairs inside the capped core{when} (the table's core is exercised)"),
+            count,
+            min,
+        );
+    } else {
+        report.notes.push(format!(
+            "{name}: {count} LJ pairs inside the capped core{when}"
+        ));
+    }
+}
+
+/// Intact bonds compressed past the contact onset at `x` (0 without contact).
+fn bonds_past_onset(model: &Model, x: &[Vector3<f64>]) -> usize {
+    let Some(b) = model.get::<Bonds>() else {
+        return 0;
+    };
+    let Some(c) = b.contact() else { return 0 };
+    let t = &model.topo;
+    (0..t.len())
+        .filter(|&k| {
+            let (i, j) = t.pairs[k];
+            let dr = (x[j as usize] - x[i as usize]).norm() - t.r0[k];
+            dr < c.strain * b.effective_length(k)
+        })
+        .count()
+}
+
+/// How the rows of a case read the tolerance: the suite's rounding tolerance, plus what the
+/// export's tables may add (their interpolation bounds at the compared state) relative to
+/// the row's scale.
+fn with_bound(tol: f64, bound: f64, scale: f64) -> f64 {
+    if bound > 0.0 {
+        tol + bound / scale
+    } else {
+        tol
+    }
+}
+
+fn forces_case(
+    report: &mut Report,
+    work: &Path,
+    case: &str,
+    label: &str,
+    states: &[State],
+    min_in_core: usize,
+) {
+    for &state in states {
+        let name = format!("{label} {}", state.name());
+        let (dir, ls) = stage(work, case, &format!("{case}_{}", state.name()));
         let mut model = Model::build(&ls).unwrap();
-        let x = if state == "reference" {
-            model.net.x0.clone()
-        } else {
-            deformed(&model.net.x0)
-        };
+        let x = state.positions(&model.net.x0);
         let n = x.len();
         let mut f = vec![Vector3::zeros(); n];
         model.forces(&x, &mut f);
-        core_row(report, &name, &model, &x);
         angle_row(report, &name, min_angle_sine(&model, &x));
+        if model.get::<Vdw>().is_some_and(|v| v.law.r_core > 0.0) {
+            in_core_row(report, &name, pairs_in_core(&model, &x), min_in_core, "");
+        }
+        if model.get::<Bonds>().is_some_and(|b| b.contact().is_some()) {
+            report.at_least(
+                &name,
+                "bonds past the contact onset (the contact branch is exercised)",
+                bonds_past_onset(&model, &x),
+                1,
+            );
+        }
         let opts = ExportOptions {
             deck: DeckKind::Forces,
             positions: Some(x.clone()),
             ..Default::default()
         };
-        lammps::export(&ls, &model, &opts)
-            .unwrap()
-            .write(&dir)
-            .unwrap();
+        let export = lammps::export(&ls, &model, &opts).unwrap();
+        export.write(&dir).unwrap();
+        let bound = |what: &str| export.stats.bound(what);
         run_lmp(&dir, lammps::FORCES_DECK, 1);
         let frames = read_dump(&dir.join(lammps::FORCES_DUMP));
         let fl = atom_vectors(&frames[0].1, n);
         let scale = max_norm(&f);
+        let tol = with_bound(FORCE_TOL, bound(bounds::VDW_FORCE), scale);
         report.row(
             &name,
-            "per-atom force: max |Δf| / max |f|",
+            &format!(
+                "per-atom force: max |Δf| / max |f|{}",
+                table_note(tol, FORCE_TOL)
+            ),
             ratio(max_diff(&f, &fl), scale),
-            FORCE_TOL,
+            tol,
             "",
         );
         let e = read_energies(&dir.join(lammps::ENERGIES_FILE));
@@ -459,18 +572,25 @@ fn forces_case(report: &mut Report, work: &Path, case: &str, label: &str) {
         // perinet (angles at their reference) is rounding noise in LAMMPS (θ0 goes through
         // degrees), and a relative error of that noise would measure nothing.
         let energies = model.energies(&x);
-        let scale = energies.iter().fold(0.0f64, |a, e| a.max(e.abs()));
+        let scale_e = energies.iter().fold(0.0f64, |a, e| a.max(e.abs()));
         for (effect, energy) in model.effects.iter().zip(energies) {
             let column = effect.energy_column();
             let other = e[column][0];
+            let s = energy.abs().max(other.abs()).max(scale_e);
+            let b = match column {
+                "elastic_zJ" => bound(bounds::ELASTIC_ENERGY),
+                "vdw_zJ" => bound(bounds::VDW_ENERGY),
+                _ => 0.0,
+            };
+            let tol = with_bound(ENERGY_TOL, b, s);
             report.row(
                 &name,
-                &format!("{column}: |ΔE| / max(|E|, largest energy of the state)"),
-                ratio(
-                    (energy - other).abs(),
-                    energy.abs().max(other.abs()).max(scale),
+                &format!(
+                    "{column}: |ΔE| / max(|E|, largest energy of the state){}",
+                    table_note(tol, ENERGY_TOL)
                 ),
-                ENERGY_TOL,
+                ratio((energy - other).abs(), s),
+                tol,
                 "",
             );
         }
@@ -487,13 +607,28 @@ fn forces_case(report: &mut Report, work: &Path, case: &str, label: &str) {
         }
         // LAMMPS sums the forces on a whole half (internal ones cancel), so its rounding
         // scales with the atom forces, not with the cut force, which may be ~0.
+        let s = max_norm(&p).max(scale);
+        let b = bound(bounds::VDW_CUT_X).max(bound(bounds::VDW_CUT_Y));
+        let tol = with_bound(FORCE_TOL, b, s);
         report.row(
             &name,
-            "cut-plane force x=0, y=0: max |ΔF| / max(|F|, |f|)",
-            ratio(max_diff(&p, &l), max_norm(&p).max(scale)),
-            FORCE_TOL,
+            &format!(
+                "cut-plane force x=0, y=0: max |ΔF| / max(|F|, |f|){}",
+                table_note(tol, FORCE_TOL)
+            ),
+            ratio(max_diff(&p, &l), s),
+            tol,
             "",
         );
+    }
+}
+
+/// " (tolerance: rounding + table interpolation bound)" when a table widened it.
+fn table_note(tol: f64, base: f64) -> &'static str {
+    if tol > base {
+        " (tolerance: rounding + the table's interpolation bound)"
+    } else {
+        ""
     }
 }
 
@@ -505,8 +640,11 @@ struct PerinetRun {
     /// Broken bonds (1-based atom id pairs) at each dump step.
     broken: Vec<(u64, BTreeSet<(u64, u64)>)>,
     model_bonds: Vec<(u64, u64)>,
-    min_lj: f64,
+    /// Most LJ-active pairs inside the capped core at one step.
+    most_in_core: usize,
     min_sine: f64,
+    /// The vdW table's bound at each dump frame (with a table).
+    bounds: Vec<FrameBound>,
 }
 
 fn perinet_run(
@@ -516,6 +654,12 @@ fn perinet_run(
     dump_every: u64,
     thermo_every: u64,
 ) -> PerinetRun {
+    // The table the export writes at the reference state.
+    let table = model.get::<Vdw>().filter(|v| v.law.r_core > 0.0).map(|v| {
+        pair_table(v, &model.ctx(), &model.net.x0, lammps::PAIR_TABLE_POINTS)
+            .unwrap()
+            .0
+    });
     let step = perinet::integrate::stable::choose(ls, &model).unwrap();
     let mut sim = Simulation::new(model, step);
     let mut run = PerinetRun {
@@ -529,8 +673,9 @@ fn perinet_run(
             .iter()
             .map(|&(i, j)| (i as u64 + 1, j as u64 + 1))
             .collect(),
-        min_lj: f64::INFINITY,
+        most_in_core: 0,
         min_sine: f64::INFINITY,
+        bounds: Vec::new(),
     };
     loop {
         let s = sim.state.step;
@@ -549,6 +694,9 @@ fn perinet_run(
         }
         if s.is_multiple_of(dump_every) {
             run.frames.push((s, sim.state.x.clone()));
+            if let Some(t) = &table {
+                run.bounds.push(frame_bound(&sim, t));
+            }
             if let Some(b) = &sim.model.breaks {
                 let pairs = &sim.model.topo.pairs;
                 let set = (0..b.len())
@@ -559,9 +707,9 @@ fn perinet_run(
             }
         }
         run.min_sine = run.min_sine.min(min_angle_sine(&sim.model, &sim.state.x));
-        if sim.model.get::<Vdw>().is_some() {
-            run.min_lj = run.min_lj.min(min_lj_distance(&sim.model, &sim.state.x));
-        }
+        run.most_in_core = run
+            .most_in_core
+            .max(pairs_in_core(&sim.model, &sim.state.x));
         if s == steps {
             break;
         }
@@ -636,8 +784,9 @@ fn compare_runs(
     name: &str,
     p: &PerinetRun,
     l: &LammpsRun,
-    history_tol: f64,
+    tols: Tols,
     breakage: bool,
+    m_min: f64,
 ) {
     let pf: HashMap<u64, &Vec<Vector3<f64>>> = p.frames.iter().map(|(s, x)| (*s, x)).collect();
     let mut pos = 0.0f64;
@@ -654,13 +803,6 @@ fn compare_runs(
         p.frames.len()
     );
     let last = p.frames.last().unwrap().0;
-    report.row(
-        name,
-        &format!("positions over {last} steps: max |Δx|"),
-        pos,
-        POSITION_TOL,
-        " nm",
-    );
     let ph: HashMap<u64, &(u64, [f64; 4], usize)> = p.history.iter().map(|h| (h.0, h)).collect();
     let fmax = p
         .history
@@ -672,6 +814,23 @@ fn compare_runs(
         .iter()
         .map(|h| h.1[2].abs())
         .fold(f64::MIN_POSITIVE, f64::max);
+    let tols = if tols.propagate {
+        propagated(tols, &p.bounds, m_min, fmax, emax)
+    } else {
+        tols
+    };
+    let how = if tols.position > POSITION_TOL {
+        " (tolerance: rounding + the table's bound carried along the run)"
+    } else {
+        ""
+    };
+    report.row(
+        name,
+        &format!("positions over {last} steps: max |Δx|{how}"),
+        pos,
+        tols.position,
+        " nm",
+    );
     let (mut df, mut de, mut dk, mut db) = (0.0f64, 0.0f64, 0.0f64, 0usize);
     let nbonds = p.model_bonds.len();
     for row in &l.history {
@@ -686,23 +845,23 @@ fn compare_runs(
     }
     report.row(
         name,
-        "cut-plane force history F_x, F_y: max |ΔF| / max |F|",
+        &format!("cut-plane force history F_x, F_y: max |ΔF| / max |F|{how}"),
         df,
-        history_tol,
+        tols.history,
         "",
     );
     report.row(
         name,
-        "potential energy history (all effects): max |ΔE| / max |E|",
+        &format!("potential energy history (all effects): max |ΔE| / max |E|{how}"),
         de,
-        history_tol,
+        tols.energy,
         "",
     );
     report.row(
         name,
-        "kinetic energy history: relative",
+        &format!("kinetic energy history: relative{how}"),
         dk,
-        history_tol,
+        tols.kinetic,
         "",
     );
     if breakage {
@@ -751,6 +910,117 @@ fn compare_runs(
     }
 }
 
+/// Tolerances of a trajectory comparison: positions (nm), cut-force, potential and kinetic
+/// energy histories (relative); with `propagate`, widened by the vdW table's bound.
+#[derive(Clone, Copy)]
+struct Tols {
+    position: f64,
+    history: f64,
+    energy: f64,
+    kinetic: f64,
+    propagate: bool,
+}
+
+impl Tols {
+    const fn exact(history: f64) -> Self {
+        Tols {
+            position: POSITION_TOL,
+            history,
+            energy: history,
+            kinetic: history,
+            propagate: false,
+        }
+    }
+}
+
+/// What the table bound is at one frame of a perinet run: time (ns), the largest per-atom
+/// force bound (pN), the bounds on the vdW cut forces (pN) and energy (zJ), the stiffness of
+/// the terms across the cut planes (pN/nm), Σ|f| (pN), Σ|v| (nm/ns) and the kinetic energy.
+#[derive(Clone, Copy, Default)]
+struct FrameBound {
+    t: f64,
+    force: f64,
+    cut: f64,
+    energy: f64,
+    k_cross: f64,
+    sum_f: f64,
+    sum_v: f64,
+    kinetic: f64,
+}
+
+/// The table's bound at the state of `sim` (see [`FrameBound`]).
+fn frame_bound(sim: &Simulation, table: &PairTable) -> FrameBound {
+    let m = &sim.model;
+    let (x, ctx) = (&sim.state.x, m.ctx());
+    let v = m.get::<Vdw>().expect("a vdW table");
+    let b: HashMap<&str, f64> = table_bounds(table, v, &ctx, x).into_iter().collect();
+    let side = |p: usize, k: usize| m.net.x0[p][k] < 0.0;
+    let mut k_cross = [0.0f64; 2];
+    if let Some(bonds) = m.get::<Bonds>() {
+        for (i, &(p, q)) in m.topo.pairs.iter().enumerate() {
+            let intact = !m.breaks.as_ref().is_some_and(|s| s.is_broken(i));
+            for (k, kc) in k_cross.iter_mut().enumerate() {
+                if intact && side(p as usize, k) != side(q as usize, k) {
+                    *kc += bonds.stiffness(i);
+                }
+            }
+        }
+    }
+    for (p, q, r) in lj_pairs_within(v, &ctx, x, v.law.cutoff) {
+        let (p, q) = (p as usize, q as usize);
+        for (k, kc) in k_cross.iter_mut().enumerate() {
+            if side(p, k) != side(q, k) {
+                *kc += v.law.curvature(r).abs() * m.volume[p] * m.volume[q];
+            }
+        }
+    }
+    let kinetic: f64 = sim
+        .state
+        .v
+        .iter()
+        .zip(&m.mass)
+        .map(|(v, m)| 0.5 * m * v.norm_squared())
+        .sum();
+    FrameBound {
+        t: sim.state.t,
+        force: b[bounds::VDW_FORCE],
+        cut: b[bounds::VDW_CUT_X].max(b[bounds::VDW_CUT_Y]),
+        energy: b[bounds::VDW_ENERGY],
+        k_cross: k_cross[0].max(k_cross[1]),
+        sum_f: sim.state.f.iter().map(|f| f.norm()).sum(),
+        sum_v: sim.state.v.iter().map(|v| v.norm()).sum(),
+        kinetic,
+    }
+}
+
+/// Tolerances widened by the table's interpolation error carried along a run. A force error of
+/// at most B on a node of mass m moves it by at most B t²/(2m) in a time t (for stable linear
+/// dynamics: the response to a bounded force never outgrows that of a free mass), with B the
+/// largest per-atom bound met at any frame. A position error δx changes a term across a cut
+/// plane by at most its stiffness times 2δx, the potential energy by Σ|f| δx, the kinetic
+/// energy by Σ m|v| δv with δv ≤ B t/m; the table adds its own bounds on top. Each is taken
+/// relative to the scale of its row.
+fn propagated(base: Tols, frames: &[FrameBound], m_min: f64, fmax: f64, emax: f64) -> Tols {
+    let b = frames.iter().map(|f| f.force).fold(0.0, f64::max);
+    let dx = |t: f64| b * t * t / (2.0 * m_min);
+    let worst = |g: &dyn Fn(&FrameBound) -> f64| frames.iter().map(g).fold(0.0, f64::max);
+    Tols {
+        position: base.position + worst(&|f| dx(f.t)),
+        history: base.history + worst(&|f| f.k_cross * 2.0 * dx(f.t) + f.cut) / fmax,
+        energy: base.energy + worst(&|f| f.sum_f * dx(f.t) + f.energy) / emax,
+        kinetic: base.kinetic
+            + worst(&|f| {
+                if f.kinetic > 0.0 {
+                    b * f.t * f.sum_v / f.kinetic
+                } else {
+                    0.0
+                }
+            }),
+        propagate: false,
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
 fn trajectory_case(
     report: &mut Report,
     work: &Path,
@@ -758,7 +1028,8 @@ fn trajectory_case(
     label: &str,
     steps: u64,
     ranks: usize,
-    history_tol: f64,
+    tols: Tols,
+    min_in_core: usize,
 ) {
     let sub = format!("{case}_run{ranks}");
     let (dir, ls) = stage(work, case, &sub);
@@ -782,19 +1053,18 @@ fn trajectory_case(
     } else {
         label.to_string()
     };
-    if let Some(vd) = model.get::<Vdw>() {
-        if vd.law.r_core > 0.0 {
-            report.row(
-                &name,
-                "capped core inactive at every step: core / closest LJ pair",
-                vd.law.r_core / p.min_lj,
-                1.0,
-                "",
-            );
-        }
+    if model.get::<Vdw>().is_some_and(|v| v.law.r_core > 0.0) {
+        in_core_row(
+            report,
+            &name,
+            p.most_in_core,
+            min_in_core,
+            " at one step (most)",
+        );
     }
     angle_row(report, &format!("{name}, every step"), p.min_sine);
-    compare_runs(report, &name, &p, &l, history_tol, breakage);
+    let m_min = model.mass.iter().copied().fold(f64::INFINITY, f64::min);
+    compare_runs(report, &name, &p, &l, tols, breakage, m_min);
 }
 
 #[test]
@@ -805,59 +1075,116 @@ fn perinet_matches_lammps() {
     std::fs::create_dir_all(&work).unwrap();
     let mut report = Report::default();
 
-    let cases = [
-        ("a_bonded", "(a) bonds, crosslinks"),
-        ("b1_vdw", "(b1) vdW only"),
-        ("b2_vdw_bonds", "(b2) vdW + fibre bonds"),
-        ("c_bonded_vdw", "(c) bonds + crosslinks + vdW"),
+    // PERINET_VALIDATION_ONLY=h_capped_core,i_contact runs only those cases (development; the
+    // test command runs them all).
+    let only: Option<Vec<String>> = std::env::var("PERINET_VALIDATION_ONLY")
+        .ok()
+        .map(|v| v.split(',').map(|c| c.trim().to_string()).collect());
+    let wanted = |case: &str| only.as_ref().is_none_or(|o| o.iter().any(|c| c == case));
+    let both = [State::Reference, State::Deformed];
+    let exact = Tols::exact(HISTORY_TOL);
+    // (case, label, states, least LJ pairs in the core)
+    let forces: [(&str, &str, &[State], usize); 8] = [
+        ("a_bonded", "(a) bonds, crosslinks", &both, 0),
+        ("b1_vdw", "(b1) vdW only", &both, 0),
+        ("b2_vdw_bonds", "(b2) vdW + fibre bonds", &both, 0),
+        ("c_bonded_vdw", "(c) bonds + crosslinks + vdW", &both, 0),
+        (
+            "f_bending",
+            "(f) bonds + crosslinks + vdW + bending",
+            &both,
+            0,
+        ),
+        ("h_capped_core", "(h) capped LJ core (pair table)", &both, 1),
+        (
+            "i_contact",
+            "(i) contact branch (bond table)",
+            &[State::Compressed],
+            0,
+        ),
+        ("k_vdw_strength10", "(k) vdW strength 10 + core", &both, 0),
     ];
-    for (case, label) in cases {
-        forces_case(&mut report, &work, case, label);
+    for (case, label, states, in_core) in forces {
+        if wanted(case) {
+            forces_case(&mut report, &work, case, label, states, in_core);
+        }
     }
-    forces_case(
-        &mut report,
-        &work,
-        "f_bending",
-        "(f) bonds + crosslinks + vdW + bending",
-    );
-    for (case, label) in cases {
-        trajectory_case(
-            &mut report,
-            &work,
-            case,
-            &format!("{label} trajectory"),
+    // (case, label, steps, ranks, tolerances, least LJ pairs in the core at one step)
+    let runs: [(&str, &str, u64, usize, Tols, usize); 9] = [
+        (
+            "a_bonded",
+            "(a) bonds, crosslinks trajectory",
             1000,
             1,
-            HISTORY_TOL,
-        );
+            exact,
+            0,
+        ),
+        ("b1_vdw", "(b1) vdW only trajectory", 1000, 1, exact, 0),
+        (
+            "b2_vdw_bonds",
+            "(b2) vdW + fibre bonds trajectory",
+            1000,
+            1,
+            exact,
+            0,
+        ),
+        (
+            "c_bonded_vdw",
+            "(c) bonds + crosslinks + vdW trajectory",
+            1000,
+            1,
+            exact,
+            0,
+        ),
+        (
+            "d_breakage",
+            "(d) breakage, uniaxial pull",
+            900,
+            1,
+            exact,
+            0,
+        ),
+        (
+            "g_bending_breakage",
+            "(g) bending + breakage, uniaxial pull",
+            300,
+            1,
+            exact,
+            0,
+        ),
+        (
+            "j_crosslinks_vdw_breakage",
+            "(j) crosslinks + vdW + breakage, uniaxial pull",
+            900,
+            1,
+            TABLE_RUN_TOLS,
+            1,
+        ),
+        (
+            "k_vdw_strength10",
+            "(k) vdW strength 10 + core trajectory",
+            1000,
+            1,
+            TABLE_RUN_TOLS,
+            0,
+        ),
+        (
+            "e_full_mpi",
+            "(e) full scene",
+            200,
+            2,
+            Tols::exact(MPI_TOL),
+            0,
+        ),
+    ];
+    for (case, label, steps, ranks, tols, in_core) in runs {
+        if wanted(case) {
+            trajectory_case(&mut report, &work, case, label, steps, ranks, tols, in_core);
+        }
     }
-    trajectory_case(
-        &mut report,
-        &work,
-        "d_breakage",
-        "(d) breakage, uniaxial pull",
-        900,
-        1,
-        HISTORY_TOL,
-    );
-    trajectory_case(
-        &mut report,
-        &work,
-        "g_bending_breakage",
-        "(g) bending + breakage, uniaxial pull",
-        300,
-        1,
-        HISTORY_TOL,
-    );
-    trajectory_case(
-        &mut report,
-        &work,
-        "e_full_mpi",
-        "(e) full scene",
-        200,
-        2,
-        MPI_TOL,
-    );
+    if wanted("l_file_bonds") {
+        file_bonds_case(&mut report, &work);
+    }
 
     let md = report.markdown(&version);
     let out = work.join("report.md");
@@ -883,4 +1210,207 @@ fn perinet_matches_lammps() {
         "comparisons failed:\n{}",
         failed.join("\n")
     );
+}
+
+/// A bead-spring network as someone else would write it: chains of beads (molecules) along x
+/// at z = 0 and along y at z = 1 nm, harmonic bonds in three types along the chains, crosslinks
+/// of a fourth type where chains cross, two atom types of different mass, and the atoms of one
+/// chain numbered against its order. The rest lengths are not the distances in the file, so
+/// the file's positions are a stressed state. Returns the data file and each molecule's atom
+/// ids along its chain (molecules in increasing id).
+fn bead_spring_data() -> (String, Vec<Vec<u64>>) {
+    struct A {
+        id: u64,
+        mol: u64,
+        ty: u64,
+        x: Vector3<f64>,
+    }
+    let mut atoms: Vec<A> = Vec::new();
+    let mut chains: Vec<Vec<u64>> = Vec::new();
+    let mut bonds: Vec<(u64, u64, u64)> = Vec::new();
+    let mut next = 1u64;
+    for mol in 1..=6u64 {
+        let along_x = mol <= 3;
+        let c = [-3.0, 0.0, 3.0][(mol as usize - 1) % 3];
+        let n = 14;
+        let mut ids: Vec<u64> = (0..n).map(|k| next + k).collect();
+        next += n;
+        if mol == 5 {
+            // numbered against the chain: 0, 13, 1, 12, ...
+            let mut mixed = Vec::new();
+            for k in 0..n as usize / 2 {
+                mixed.push(ids[k]);
+                mixed.push(ids[n as usize - 1 - k]);
+            }
+            ids = mixed;
+        }
+        for (k, &id) in ids.iter().enumerate() {
+            let t = -6.3 + 0.97 * k as f64 + 0.05 * (mol as f64);
+            let wave = 0.15 * (1.3 * t + mol as f64).sin();
+            let x = if along_x {
+                Vector3::new(t, c + wave, 0.02 * (t + mol as f64).cos())
+            } else {
+                Vector3::new(c + wave, t, 1.0 + 0.02 * (t - mol as f64).cos())
+            };
+            atoms.push(A {
+                id,
+                mol,
+                ty: 1 + (k as u64 % 2),
+                x,
+            });
+        }
+        let ty = if along_x { 1 } else { 2 + mol % 2 };
+        for w in ids.windows(2) {
+            bonds.push((ty, w[0], w[1]));
+        }
+        chains.push(ids);
+    }
+    // Crosslinks (type 4) between an x chain and a y chain where beads are within 1.2 nm.
+    let pos: HashMap<u64, Vector3<f64>> = atoms.iter().map(|a| (a.id, a.x)).collect();
+    let mut crosslinks = 0;
+    for a in chains[..3].iter().flatten() {
+        for b in chains[3..].iter().flatten() {
+            if (pos[a] - pos[b]).norm() < 1.2 && crosslinks < 6 {
+                bonds.push((4, *a, *b));
+                crosslinks += 1;
+            }
+        }
+    }
+    assert!(crosslinks >= 3, "{crosslinks} crosslinks");
+    let mut s =
+        String::from("bead-spring fibre network, written by tests/lammps_validation.rs\n\n");
+    let _ = writeln!(
+        s,
+        "{} atoms\n2 atom types\n{} bonds\n4 bond types\n",
+        atoms.len(),
+        bonds.len()
+    );
+    s.push_str("-10 10 xlo xhi\n-10 10 ylo yhi\n-2 3 zlo zhi\n\n");
+    s.push_str("Masses\n\n1 1.0\n2 2.5\n\n");
+    s.push_str("Pair Coeffs # lj/cut\n\n1 2.0 1.0\n2 2.0 1.0\n\n");
+    s.push_str("Bond Coeffs # harmonic\n\n1 50.0 0.97\n2 80.0 0.95\n3 65.0 0.99\n4 20.0 1.1\n\n");
+    s.push_str("Atoms # molecular\n\n");
+    // Atoms in file order by molecule, then by id (not chain) order.
+    let mut order: Vec<&A> = atoms.iter().collect();
+    order.sort_by_key(|a| a.id);
+    for a in order {
+        let _ = writeln!(
+            s,
+            "{} {} {} {:?} {:?} {:?}",
+            a.id, a.mol, a.ty, a.x.x, a.x.y, a.x.z
+        );
+    }
+    s.push_str("\nBonds\n\n");
+    for (k, (t, a, b)) in bonds.iter().enumerate() {
+        let _ = writeln!(s, "{} {t} {a} {b}", k + 1);
+    }
+    (s, chains)
+}
+
+/// Case (l): a LAMMPS model from elsewhere keeps its bonds. The data file and the LAMMPS deck are
+/// written here (not by export-lammps); perinet reads the file with `bonds = "file"` and vdW
+/// given as ε, σ, and must compute LAMMPS's forces and energies.
+fn file_bonds_case(report: &mut Report, work: &Path) {
+    let name = "(l) a foreign data file, bonds = \"file\"";
+    let dir = work.join("l_file_bonds");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (data, chains) = bead_spring_data();
+    std::fs::write(dir.join("net.data"), &data).unwrap();
+    let deck =
+        "units nano\natom_style molecular\nboundary s s s\natom_modify map array sort 0 0.0\n\
+        bond_style harmonic\npair_style lj/cut 2.5\nspecial_bonds lj 0.0 1.0 1.0\n\
+        read_data net.data\npair_coeff * * 2.0 1.0\n\
+        neighbor 1.0 bin\nneigh_modify exclude molecule/intra all\n\
+        thermo_style custom step ebond evdwl pe\nthermo_modify format float %24.17g norm no\n\
+        dump f all custom 1 forces.dump id fx fy fz\ndump_modify f format float %24.17g sort id\n\
+        run 0\n\
+        print \"elastic_zJ $(ebond:%.17g)\" file energies.txt screen no\n\
+        print \"vdw_zJ $(evdwl:%.17g)\" append energies.txt screen no\n";
+    std::fs::write(dir.join("in.foreign"), deck).unwrap();
+    run_lmp(&dir, "in.foreign", 1);
+    let scene = "version = 1\ntitle = \"validation l: a foreign bead-spring data file\"\n\
+        [network.lammps]\npath = \"net.data\"\nbonds = \"file\"\n\
+        [effects.bonds]\n[effects.vdw]\nepsilon = 2.0\nsigma = 1.0\ncutoff = 2.5\ncore_radius = 0.0\n\
+        [loading]\nmode = \"none\"\n";
+    std::fs::write(dir.join("scene.toml"), scene).unwrap();
+    let ls = LoadedScene::from_file(&dir.join("scene.toml")).unwrap();
+    let mut model = Model::build(&ls).unwrap();
+    // perinet's nodes: molecules in increasing id, each along its chain from its lower-id end.
+    let ids: Vec<u64> = chains
+        .iter()
+        .flat_map(|c| {
+            let mut c = c.clone();
+            if c[0] > c[c.len() - 1] {
+                c.reverse();
+            }
+            c
+        })
+        .collect();
+    let file_bonds = data.lines().skip_while(|l| *l != "Bonds").skip(2).count();
+    report.row(
+        name,
+        "bonds: |perinet's − the file's|",
+        model.topo.len().abs_diff(file_bonds) as f64,
+        0.0,
+        " bonds",
+    );
+    report.at_least(
+        name,
+        "crosslinks (bonds between molecules) kept",
+        model.topo.crosslink_bonds(),
+        3,
+    );
+    let masses: HashMap<u64, f64> = [(1, 1.0), (2, 2.5)].into_iter().collect();
+    let atom_type: HashMap<u64, u64> = data
+        .lines()
+        .skip_while(|l| !l.starts_with("Atoms"))
+        .skip(2)
+        .take_while(|l| !l.is_empty())
+        .map(|l| {
+            let t: Vec<u64> = l
+                .split_whitespace()
+                .take(3)
+                .map(|v| v.parse().unwrap())
+                .collect();
+            (t[0], t[2])
+        })
+        .collect();
+    let wrong_mass = ids
+        .iter()
+        .enumerate()
+        .filter(|(k, id)| model.mass[*k] != masses[&atom_type[id]])
+        .count();
+    report.row(
+        name,
+        "node masses from the file: mismatches",
+        wrong_mass as f64,
+        0.0,
+        " nodes",
+    );
+    let x = model.net.x0.clone();
+    let mut f = vec![Vector3::zeros(); x.len()];
+    model.forces(&x, &mut f);
+    let lammps = atom_vectors(&read_dump(&dir.join("forces.dump"))[0].1, x.len());
+    let fl: Vec<Vector3<f64>> = ids.iter().map(|&id| lammps[id as usize - 1]).collect();
+    let scale = max_norm(&f);
+    report.row(
+        name,
+        "per-atom force: max |Δf| / max |f|",
+        ratio(max_diff(&f, &fl), scale),
+        FORCE_TOL,
+        "",
+    );
+    let e = read_energies(&dir.join("energies.txt"));
+    let energies = model.energies(&x);
+    for (effect, energy) in model.effects.iter().zip(energies) {
+        let column = effect.energy_column();
+        let other = e[column][0];
+        report.row(
+            name,
+            &format!("{column}: relative"),
+            rel(energy, other),
+            ENERGY_TOL,
+            "",
+        );
+    }
 }
