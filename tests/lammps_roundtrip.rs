@@ -68,10 +68,14 @@ fn contact_is_exported_as_bond_tables() {
     // every table holds the onset and r0 as points, and its lines are N long
     let (name, text) = &e.files[0];
     assert!(name.starts_with("bond_tables/") && text.contains("\nN 1001 EQ "));
-    assert!(
-        !e.data.contains("Bond Coeffs"),
-        "tables replace harmonic coefficients"
+    // The data file keeps the harmonic coefficients; the deck swaps in the tables after
+    // read_data, and a scene reading the file's bonds adds the same contact branch.
+    assert!(e.data.contains("Bond Coeffs # harmonic"));
+    let (read, swap) = (
+        e.deck.find("read_data").unwrap(),
+        e.deck.find("bond_style      table").unwrap(),
     );
+    assert!(read < swap && e.deck.find("bond_style      harmonic").unwrap() < read);
 }
 
 /// Binned types: fewer, every coefficient within the tolerance, and the scene the export writes
@@ -122,6 +126,16 @@ fn binned_types_are_within_tolerance_and_read_back() {
             "bond {k}: the deck's critical length"
         );
     }
+    // With the contact branch too (tables in the deck, harmonic coefficients in the file).
+    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("validation/cases/i_contact.toml");
+    let lc = LoadedScene::from_file(&src).unwrap();
+    let mc = Model::build(&lc).unwrap();
+    let out = dir.path().join("contact");
+    lammps::export(&lc, &mc, &opts).unwrap().write(&out).unwrap();
+    let back = LoadedScene::from_file(&out.join(lammps::SCENE_FILE)).unwrap();
+    let rc = Model::build(&back).unwrap();
+    assert_eq!(rc.topo.len(), mc.topo.len());
+    assert!(rc.get::<Bonds>().unwrap().contact().is_some());
     // A bad tolerance is refused with the allowed range.
     let bad = ExportOptions {
         bin_tolerance: Some(0.7),

@@ -14,8 +14,9 @@
 //! `fix bond/break` breaks at most one bond per atom, type and step.
 //!
 //! **Laws.** Without contact: `bond_style harmonic`, E = K (r − r0)² with K = k/2, exact.
-//! With the contact branch: `bond_style table linear N`, one table per distinct (K, r0,
-//! onset) written from the law on a uniform grid that has the onset r0 + s_k ℓ as one of its
+//! With the contact branch: the data file still holds the harmonic coefficients, and the deck
+//! replaces the style after `read_data` by `bond_style table linear N`, one table per distinct
+//! (K, r0, onset) written from the law on a uniform grid that has the onset r0 + s_k ℓ as one of its
 //! points, and r0 too. The force is piecewise linear in r with its kink at a grid point, so
 //! LAMMPS's linear interpolation reproduces it to rounding; the energy, quadratic, is
 //! interpolated linearly and is within K (1 + κ) h²/4 of the law (h the grid step), exact at
@@ -445,15 +446,17 @@ pub fn lammps_part(bonds: &Bonds, ctx: &Ctx, settings: &LammpsSettings) -> Resul
         coeffs: Vec::new(),
         topology: vec![("Bonds".into(), list)],
     };
+    // The data file always holds the harmonic coefficients (a data file others, and perinet
+    // with bonds = "file", can read); with contact the deck then replaces the style by the
+    // tables after read_data.
+    part.styles.push("bond_style      harmonic".into());
+    let mut coeffs = String::new();
+    for (t, ty) in types.iter().enumerate() {
+        let _ = writeln!(coeffs, "{} {:?} {:?}", t + 1, ty.k, ty.r0);
+    }
+    data.coeffs.push(("Bond Coeffs # harmonic".into(), coeffs));
     if bonds.contact().is_some() {
         tables(&mut part, &types, &bond_type, topo, settings, kappa)?;
-    } else {
-        part.styles.push("bond_style      harmonic".into());
-        let mut coeffs = String::new();
-        for (t, ty) in types.iter().enumerate() {
-            let _ = writeln!(coeffs, "{} {:?} {:?}", t + 1, ty.k, ty.r0);
-        }
-        data.coeffs.push(("Bond Coeffs # harmonic".into(), coeffs));
     }
     part.data = data;
     part.energy = Some("ebond");
@@ -530,7 +533,8 @@ fn tables(
         let c = &mut current[t as usize];
         *c = (c.0.min(r), c.1.max(r));
     }
-    part.styles
+    // After read_data: replaces harmonic (coefficients are then set again, per table).
+    part.settings
         .push(format!("bond_style      table linear {n}"));
     let mut start = 0;
     let mut h_max = 0.0f64;
