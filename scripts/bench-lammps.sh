@@ -2,7 +2,7 @@
 # Side-by-side benchmark: perinet and LAMMPS on the same network with the same physics.
 #
 #   scripts/bench-lammps.sh [SCENE]      # default: scenes/s2_biaxial_vdw.toml (S2 RVE)
-#   STEPS=2000 REPEAT=3 scripts/bench-lammps.sh
+#   STEPS=2000 REPEAT=3 FULL_STEPS=200 BIN_TOLERANCE=1e-3 scripts/bench-lammps.sh
 #
 # For each physics variant ("bonds": harmonic bonds only; "bonds+vdW": bonds and lj/cut) the
 # scene is exported with `perinet export-lammps --deck run` (breakage and contact dropped: fix
@@ -13,12 +13,20 @@
 # median of REPEAT runs: perinet's "full step" time, LAMMPS's "Loop time". The last column is
 # LAMMPS time / perinet time at equal cores; "LAMMPS core-ns/bond" is its whole step time
 # (cores x time) per bond, for comparison with the ~6 ns per harmonic bond the issue quotes.
+#
+# The "full" row is the whole scene: breakage, contact, crosslinks, vdW with its capped core,
+# exported with binned bond types (--bin-tolerance BIN_TOLERANCE, one fix bond/break per type)
+# so that LAMMPS can take it; perinet runs the export's scene.toml, which reads the same binned
+# bonds. It runs FULL_STEPS steps (LAMMPS needs ~0.5 s per step there). The uptime line
+# before the table says how loaded the machine was.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 SCENE=${1:-scenes/s2_biaxial_vdw.toml}
 STEPS=${STEPS:-2000}
 REPEAT=${REPEAT:-3}
+FULL_STEPS=${FULL_STEPS:-200}
+BIN_TOLERANCE=${BIN_TOLERANCE:-1e-3}
 TARGET=${CARGO_TARGET_DIR:-target}
 WORK=${WORK:-$TARGET/bench-lammps}
 MPIRUN=(mpirun --oversubscribe -np 2)
@@ -32,8 +40,8 @@ PERINET=$TARGET/release/perinet
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 
 # Seconds per step of `perinet bench` (its median "full step" over one repetition).
-perinet_step() { # dir threads
-  "$PERINET" bench "$1/scene.toml" --steps "$STEPS" --repeat 1 --threads "$2" |
+perinet_step() { # dir threads steps
+  "$PERINET" bench "$1/scene.toml" --steps "$3" --repeat 1 --threads "$2" |
     awk '/^full step:/ {print $3 / 1000}'
 }
 
@@ -46,17 +54,21 @@ lammps_step() { # dir ranks
 }
 
 rows=()
-for variant in bonds bonds+vdW; do
+for variant in bonds bonds+vdW full; do
   dir="$WORK/${variant/+/_}"
-  drop=breakage,contact
-  [ "$variant" = bonds ] && drop=breakage,contact,vdw
-  echo "== $variant: exporting $SCENE ($STEPS steps, drop $drop)" >&2
-  "$PERINET" export-lammps "$SCENE" --out "$dir" --deck run --steps "$STEPS" \
-    --thermo-every "$STEPS" --dump-every "$STEPS" --drop "$drop" >&2
+  steps=$STEPS
+  case $variant in
+    bonds) opts=(--drop breakage,contact,vdw) ;;
+    bonds+vdW) opts=(--drop breakage,contact) ;;
+    full) opts=(--bin-tolerance "$BIN_TOLERANCE"); steps=$FULL_STEPS ;;
+  esac
+  echo "== $variant: exporting $SCENE ($steps steps, ${opts[*]})" >&2
+  "$PERINET" export-lammps "$SCENE" --out "$dir" --deck run --steps "$steps" \
+    --thermo-every "$steps" --dump-every "$steps" "${opts[@]}" >&2
   for cores in 1 2; do
     p=(); l=()
     for _ in $(seq "$REPEAT"); do
-      p+=("$(perinet_step "$dir" "$cores")")
+      p+=("$(perinet_step "$dir" "$cores" "$steps")")
       l+=("$(lammps_step "$dir" "$cores")")
       echo "   $variant, $cores core(s): perinet ${p[-1]} s/step, LAMMPS ${l[-1]} s/step" >&2
     done
@@ -68,8 +80,11 @@ done
 
 nodes=$(awk '/ atoms$/ {print $1; exit}' "$WORK/bonds/data.perinet")
 bonds=$(awk '/ bonds$/ {print $1; exit}' "$WORK/bonds/data.perinet")
+types=$(awk '/ bond types$/ {print $1; exit}' "$WORK/full/data.perinet")
 echo
-echo "network: $SCENE, $nodes nodes, $bonds bonds; $STEPS steps; median of $REPEAT"
+echo "network: $SCENE, $nodes nodes, $bonds bonds; $STEPS steps ($FULL_STEPS for full:" \
+  "$types bond types at --bin-tolerance $BIN_TOLERANCE); median of $REPEAT"
+echo "machine: $(uptime)"
 printf '%-10s %5s %16s %16s %22s %15s\n' physics cores "perinet ms/step" "LAMMPS ms/step" "LAMMPS core-ns/bond" "LAMMPS/perinet"
 for r in "${rows[@]}"; do
   read -r v c pm lm <<<"$r"

@@ -93,6 +93,22 @@ const CASES: &[Case] = &[
         ],
         names_scene: true,
     },
+    Case {
+        file: "vdw_epsilon_without_sigma",
+        fragments: &[
+            "field `effects.vdw.sigma` = absent",
+            "given together with epsilon",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "vdw_epsilon_with_alpha",
+        fragments: &[
+            "field `effects.vdw.epsilon` = given with alpha, beta or a",
+            "either alpha, beta, a (per unit volume squared) or epsilon, sigma (per pair)",
+        ],
+        names_scene: true,
+    },
     // Every range check of src/scene/validate.rs, one case each (tests/bad/README.md).
     Case {
         file: "generate_box_max_below_min",

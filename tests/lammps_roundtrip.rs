@@ -37,6 +37,12 @@ fn exported_scene_rebuilds_the_same_model() {
             a.mass, b.mass,
             "{case}: node masses (from the file's Masses)"
         );
+        // What the import does not use is named by `check` (the exported velocities here).
+        let notes = perinet::report::check(&back).unwrap().notes;
+        assert!(
+            notes.iter().any(|n| n.contains("`Velocities`")),
+            "{case}: {notes:?}"
+        );
         let (ba, bb) = (a.get::<Bonds>().unwrap(), b.get::<Bonds>().unwrap());
         let k = |m: &Bonds| (0..m.len()).map(|i| m.stiffness(i)).collect::<Vec<f64>>();
         assert_eq!(k(ba), k(bb));
@@ -131,7 +137,10 @@ fn binned_types_are_within_tolerance_and_read_back() {
     let lc = LoadedScene::from_file(&src).unwrap();
     let mc = Model::build(&lc).unwrap();
     let out = dir.path().join("contact");
-    lammps::export(&lc, &mc, &opts).unwrap().write(&out).unwrap();
+    lammps::export(&lc, &mc, &opts)
+        .unwrap()
+        .write(&out)
+        .unwrap();
     let back = LoadedScene::from_file(&out.join(lammps::SCENE_FILE)).unwrap();
     let rc = Model::build(&back).unwrap();
     assert_eq!(rc.topo.len(), mc.topo.len());
@@ -184,6 +193,12 @@ fn cli_declares_export_lammps() {
         "0.01,0",
         "--drop",
         "breakage,contact",
+        "--bin-tolerance",
+        "1e-3",
+        "--bond-table-points",
+        "501",
+        "--pair-table-points",
+        "20001",
     ]);
     assert!(cli.is_ok(), "{:?}", cli.err());
 }
