@@ -880,6 +880,12 @@ fn bonds(
         }
         return Ok(None);
     }
+    if d.bonds.is_empty() {
+        notes.push(format!(
+            "{file}: bonds = \"file\" and the file has no bonds: the network has none"
+        ));
+        return Ok(Some(Vec::new()));
+    }
     let coeffs = harmonic_coeffs(d, path)?;
     let mut given = Vec::with_capacity(d.bonds.len());
     for b in &d.bonds {

@@ -181,34 +181,41 @@ fn core_table(part: &mut LammpsPart, v: &Vdw, ctx: &Ctx, settings: &LammpsSettin
     let core2 = law.r_core * law.r_core;
     let bound_core = table.force_bound(core2 * (1.0 - 1e-12)) * vv_max;
     let bound_lj = table.force_bound(core2) * vv_max;
-    let at_closest = if closest.is_finite() {
+    let inside_text = if closest.is_finite() {
         format!(
-            "; at the closest pair ({closest:.4} nm) within {:.2e} pN",
-            table.force_bound(closest * closest) * vv_max
+            "{} LJ pairs are inside the core at the exported state (closest {closest:.4} nm, its \
+             force within {:.2e} pN of the law): the table holds their force at its core value \
+             ({:.6e} pN per V_i V_j) as perinet does",
+            inside.len(),
+            table.force_bound(closest * closest) * vv_max,
+            -law.de_dr(law.r_core),
         )
     } else {
-        String::new()
+        "no LJ pair is inside the core at the exported state; pairs that come closer during a run \
+         get the capped force, as in perinet"
+            .to_string()
+    };
+    let bounds = table_bounds(&table, v, ctx, settings.positions);
+    let b = |name: &str| {
+        bounds
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map_or(0.0, |(_, v)| *v)
     };
     part.notes.push(format!(
         "capped LJ core (core_radius = {} nm): pair_style table linear {} written from perinet's law, \
-         from r = {:.4e} nm to the cut-off {} nm, the core radius on a table point; {} LJ pairs \
-         are inside the core at the exported state{}: the table holds their force at its core \
-         value ({:.6e} pN per V_i V_j) as perinet does; a pair closer than {:.4e} nm stops LAMMPS \
-         (\"Pair distance < table inner cutoff\"). Interpolation (linear in r²): a pair force is \
-         within {bound_lj:.2e} pN of the law just outside the core, {bound_core:.2e} pN just \
-         inside it{at_closest}",
+         from r = {:.4e} nm to the cut-off {} nm, the core radius on a table point; {inside_text}; a \
+         pair closer than {:.4e} nm stops LAMMPS (\"Pair distance < table inner cutoff\"). \
+         Interpolation (linear in r²): a pair force is within {bound_lj:.2e} pN of the law just \
+         outside the core, {bound_core:.2e} pN just inside it; at the exported state no atom's vdW \
+         force moves by more than {:.2e} pN and the vdW energy by more than {:.2e} zJ",
         law.r_core,
         table.n,
         table.inner,
         law.cutoff,
-        inside.len(),
-        if closest.is_finite() {
-            format!(" (closest {closest:.4} nm)")
-        } else {
-            String::new()
-        },
-        -law.de_dr(law.r_core),
         table.inner,
+        b(super::bounds::VDW_FORCE),
+        b(super::bounds::VDW_ENERGY),
     ));
     part.stats.push(("LJ pairs inside the core", inside.len()));
     part.bounds

@@ -207,6 +207,19 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
             });
         }
     }
+    for (field, n, least) in [
+        ("--bond-table-points", opts.bond_table_points, 11),
+        ("--pair-table-points", opts.pair_table_points, 1001),
+    ] {
+        if n < least {
+            return Err(Error::Invalid {
+                path: scene.path.clone(),
+                field: field.into(),
+                value: n.to_string(),
+                allowed: format!("at least {least} points"),
+            });
+        }
+    }
     let (atom_type, type_volume, masses) = atom_types(model);
     let settings = LammpsSettings {
         deck: opts.deck,
