@@ -34,65 +34,89 @@ pub fn read(path: &Path, spacing: Option<f64>) -> Result<Network> {
     parse(&text, path, spacing)
 }
 
+/// Parses a node table's text; `path` names it in errors (with the line where there is one).
 pub fn parse(text: &str, path: &Path, spacing: Option<f64>) -> Result<Network> {
-    let line_err = |line: usize, message: String| Error::Line {
-        path: path.to_path_buf(),
-        line,
-        message,
-    };
+    let err = LineErr(path);
     let mut lines = text
         .lines()
         .enumerate()
+        .map(|(n, l)| (n + 1, l))
         .filter(|(_, l)| !l.trim().is_empty());
     let Some((hn, header)) = lines.next() else {
-        return Err(line_err(
-            1,
-            "empty file; expected the header `fibre,x,y,z`".into(),
-        ));
+        return Err(err.at(1, "empty file; expected the header `fibre,x,y,z`".into()));
     };
+    check_header(header, hn, &err)?;
+    let fibres = read_fibres(lines, &err)?;
+    if fibres.is_empty() {
+        return Err(err.at(hn, "no nodes after the header".into()));
+    }
+    let mut net = Network::from_fibres(fibres, 1.0, None);
+    net.spacing = node_spacing(&net, path, spacing)?;
+    Ok(net)
+}
+
+/// Builds the errors of one table file at a line.
+struct LineErr<'a>(&'a Path);
+
+impl LineErr<'_> {
+    fn at(&self, line: usize, message: String) -> Error {
+        Error::Line {
+            path: self.0.to_path_buf(),
+            line,
+            message,
+        }
+    }
+}
+
+fn check_header(header: &str, line: usize, err: &LineErr) -> Result<()> {
     let cols: Vec<String> = header
         .split(',')
         .map(|c| c.trim().to_ascii_lowercase())
         .collect();
     if cols != ["fibre", "x", "y", "z"] {
-        return Err(line_err(
-            hn + 1,
+        return Err(err.at(
+            line,
             format!("header is `{}`; expected `fibre,x,y,z`", header.trim()),
         ));
     }
+    Ok(())
+}
+
+/// One data row: the fibre label and the node's position.
+fn parse_row(line: &str, ln: usize, err: &LineErr) -> Result<(i64, Vector3<f64>)> {
+    let f: Vec<&str> = line.split(',').map(str::trim).collect();
+    if f.len() != 4 {
+        return Err(err.at(ln, format!("{} fields; expected 4 (fibre,x,y,z)", f.len())));
+    }
+    let label: i64 = f[0]
+        .parse()
+        .map_err(|_| err.at(ln, format!("fibre `{}` is not an integer", f[0])))?;
+    let mut p = Vector3::zeros();
+    for (k, axis) in ["x", "y", "z"].into_iter().enumerate() {
+        let v: f64 = f[k + 1]
+            .parse()
+            .map_err(|_| err.at(ln, format!("{axis} = `{}` is not a number", f[k + 1])))?;
+        if !v.is_finite() {
+            return Err(err.at(ln, format!("{axis} = {v} is not finite")));
+        }
+        p[k] = v;
+    }
+    Ok((label, p))
+}
+
+/// The data rows grouped into fibres: each label's rows consecutive, no node repeating the
+/// one before it.
+fn read_fibres<'t>(
+    lines: impl Iterator<Item = (usize, &'t str)>,
+    err: &LineErr,
+) -> Result<Vec<Vec<Vector3<f64>>>> {
     let mut fibres: Vec<Vec<Vector3<f64>>> = Vec::new();
     let mut labels: Vec<i64> = Vec::new();
-    for (n, line) in lines {
-        let ln = n + 1;
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        if f.len() != 4 {
-            return Err(line_err(
-                ln,
-                format!("{} fields; expected 4 (fibre,x,y,z)", f.len()),
-            ));
-        }
-        let label: i64 = f[0]
-            .parse()
-            .map_err(|_| line_err(ln, format!("fibre `{}` is not an integer", f[0])))?;
-        let mut p = Vector3::zeros();
-        for k in 0..3 {
-            let v: f64 = f[k + 1].parse().map_err(|_| {
-                line_err(
-                    ln,
-                    format!("{} = `{}` is not a number", ["x", "y", "z"][k], f[k + 1]),
-                )
-            })?;
-            if !v.is_finite() {
-                return Err(line_err(
-                    ln,
-                    format!("{} = {v} is not finite", ["x", "y", "z"][k]),
-                ));
-            }
-            p[k] = v;
-        }
+    for (ln, line) in lines {
+        let (label, p) = parse_row(line, ln, err)?;
         if labels.last() != Some(&label) {
             if labels.contains(&label) {
-                return Err(line_err(
+                return Err(err.at(
                     ln,
                     format!("fibre {label} appears again after other fibres; its nodes must be consecutive"),
                 ));
@@ -101,21 +125,20 @@ pub fn parse(text: &str, path: &Path, spacing: Option<f64>) -> Result<Network> {
             fibres.push(Vec::new());
         }
         let fib = fibres.last_mut().expect("pushed");
-        if let Some(prev) = fib.last() {
-            if (p - prev).norm() == 0.0 {
-                return Err(line_err(
-                    ln,
-                    format!("node repeats the previous node of fibre {label}"),
-                ));
-            }
+        if fib.last().is_some_and(|prev| (p - prev).norm() == 0.0) {
+            return Err(err.at(
+                ln,
+                format!("node repeats the previous node of fibre {label}"),
+            ));
         }
         fib.push(p);
     }
-    if fibres.is_empty() {
-        return Err(line_err(hn + 1, "no nodes after the header".into()));
-    }
-    let mut net = Network::from_fibres(fibres, 1.0, None);
-    net.spacing = match spacing {
+    Ok(fibres)
+}
+
+/// The nominal spacing Δ of the node volumes: the scene's, else the mean segment length.
+fn node_spacing(net: &Network, path: &Path, spacing: Option<f64>) -> Result<f64> {
+    let spacing = match spacing {
         Some(s) => s,
         None => net.mean_segment_length().ok_or_else(|| Error::Invalid {
             path: path.to_path_buf(),
@@ -126,16 +149,15 @@ pub fn parse(text: &str, path: &Path, spacing: Option<f64>) -> Result<Network> {
     };
     // Finite coordinates can still be too large to measure: |Δx|² overflows past ~1e154 nm
     // and the node volume V = A Δ would be infinite.
-    if !net.spacing.is_finite() {
+    if !spacing.is_finite() {
         return Err(Error::Parse {
             path: path.to_path_buf(),
             message: format!(
-                "the mean segment length is {} nm: coordinates too large to compute with",
-                net.spacing
+                "the mean segment length is {spacing} nm: coordinates too large to compute with"
             ),
         });
     }
-    Ok(net)
+    Ok(spacing)
 }
 
 #[cfg(test)]
