@@ -49,7 +49,7 @@ fn check_prints_the_derived_quantities() {
     // Calibrated c = E A / (V² Σk), m = 3.
     assert_eq!(d["micromodulus"]["m"], 3);
     close(
-        d["micromodulus"]["c"].as_f64().unwrap(),
+        d["micromodulus"]["c_pN_per_nm6"].as_f64().unwrap(),
         1500.0 * area / (area * area * 6.0),
         "c",
     );

@@ -14,12 +14,13 @@
 //! switches of the kernel, so a scene without them runs none of their bookkeeping.
 
 use super::breakage::BreakState;
+use super::calibration::{calibrate, CalibrationReport};
 use super::contact::ContactLaw;
 use super::interchange::{DataSections, LammpsPart, LammpsSettings};
-use super::{Ctx, Effect, EffectSection, Sections, Setup, MIN_LEN};
+use super::{Ctx, Effect, EffectSection, Preflight, Sections, Setup, MIN_LEN};
 use crate::error::{Checker, Error, Result};
 use crate::material::{Material, Micromodulus};
-use crate::network::topology::{Topology, HORIZON_TOL};
+use crate::network::topology::Topology;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -40,38 +41,33 @@ impl EffectSection for BondsSection {
     }
 
     fn build(&self, setup: &Setup) -> Result<Option<Box<dyn Effect>>> {
+        let (net, horizon) = (setup.ctx.net, setup.material.horizon);
+        super::calibration::check_segments(net, horizon, setup.path)?;
         Ok(Some(Box::new(Bonds::new(setup))))
     }
 }
 
-/// Micromodulus c (pN/nm⁶ per unit strain, i.e. MPa/nm⁴ · …) and the neighbours per side
-/// `m` a straight fibre has within the horizon.
+/// Micromodulus c (pN/nm⁶: the force on p is c s V_p V_q) and the neighbours per side `m`
+/// a fibre has within the horizon.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct MicroModulus {
     pub c: f64,
     pub m: usize,
 }
 
-/// The micromodulus. Calibrated: a straight fibre of spacing Δ under uniform strain ε has
-/// k bonds of length kΔ crossing any interior cut for k = 1..m, each carrying
+/// The micromodulus of a regular straight fibre of spacing Δ with node volume V = A Δ.
+/// Calibrated: k bonds of length kΔ cross any interior cut for k = 1..m, each carrying
 /// `c g(kΔ) V² ε · kΔ/ℓ_k` (ℓ_k = max(kΔ, floor)), in all `c ε V² Σ k g(kΔ) kΔ/ℓ_k`;
 /// setting that equal to E A ε gives c (the floor only enters when Δ < floor).
-/// Continuum: `c = 2E/(A h²)`.
+/// Continuum: `c = 2E/(A h²)`. The bonds of a network are calibrated on the bonds it has
+/// ([`super::calibration`]); on a regular fibre that gives exactly this value.
 pub fn micromodulus(mat: &Material, spacing: f64) -> MicroModulus {
-    let (area, horizon) = (mat.area(), mat.horizon);
-    let m = (horizon / spacing * (1.0 + HORIZON_TOL)).floor() as usize;
+    let (c, m) = super::calibration::regular(mat, spacing, mat.area() * spacing);
     let c = match mat.micromodulus {
-        Micromodulus::Continuum => 2.0 * mat.youngs_modulus / (area * horizon * horizon),
-        Micromodulus::Calibrated => {
-            let v = area * spacing;
-            let sum: f64 = (1..=m)
-                .map(|k| {
-                    let len = k as f64 * spacing;
-                    k as f64 * mat.influence.at(len, horizon) * len / len.max(mat.bond_length_floor)
-                })
-                .sum();
-            mat.youngs_modulus * area / (v * v * sum)
+        Micromodulus::Continuum => {
+            2.0 * mat.youngs_modulus / (mat.area() * mat.horizon * mat.horizon)
         }
+        Micromodulus::Calibrated => c,
     };
     MicroModulus { c, m }
 }
@@ -103,6 +99,9 @@ struct BondParam {
 
 pub struct Bonds {
     micromodulus: MicroModulus,
+    /// How the micromodulus was calibrated on these bonds, and what it could not do.
+    calibration: CalibrationReport,
+    warnings: Vec<String>,
     /// Effective length ℓ = max(r0, floor).
     l_eff: Vec<f64>,
     /// Spring constant k (pN/nm).
@@ -183,14 +182,19 @@ impl Bonds {
     pub fn new(setup: &Setup) -> Self {
         let ctx = &setup.ctx;
         let (topo, mat) = (ctx.topo, setup.material);
-        let mm = micromodulus(mat, ctx.net.spacing);
+        let cal = calibrate(ctx.net, topo, ctx.volume, mat);
+        let mm = MicroModulus {
+            c: cal.report.c_pN_per_nm6,
+            m: cal.report.m,
+        };
         let floor = mat.bond_length_floor;
         let contact = setup.sections.contact.as_ref().map(ContactLaw::from);
         let l_eff: Vec<f64> = topo.r0.iter().map(|&r| r.max(floor)).collect();
         let k: Vec<f64> = (0..topo.len())
             .map(|b| {
                 let (i, j) = topo.pairs[b];
-                mm.c * mat.influence.at(topo.r0[b], mat.horizon)
+                cal.c[b]
+                    * mat.influence.at(topo.r0[b], mat.horizon)
                     * ctx.volume[i as usize]
                     * ctx.volume[j as usize]
                     / l_eff[b]
@@ -211,6 +215,8 @@ impl Bonds {
             .collect();
         let mut bonds = Bonds {
             micromodulus: mm,
+            calibration: cal.report,
+            warnings: cal.warnings,
             l_eff,
             k,
             contact,
@@ -277,9 +283,14 @@ impl Bonds {
         self.contact
     }
 
-    /// The micromodulus of these bonds.
+    /// The micromodulus of these bonds (before per-cut factors).
     pub fn micromodulus(&self) -> MicroModulus {
         self.micromodulus
+    }
+
+    /// How the micromodulus was calibrated on these bonds.
+    pub fn calibration(&self) -> &CalibrationReport {
+        &self.calibration
     }
 
     /// Bonds whose nodes lie in one node chunk (evaluated without a force array).
@@ -474,9 +485,56 @@ impl Effect for Bonds {
         let mut m = serde_json::Map::new();
         m.insert(
             "micromodulus".into(),
-            serde_json::to_value(self.micromodulus).expect("serialises"),
+            serde_json::to_value(&self.calibration).expect("serialises"),
         );
         m
+    }
+
+    /// The calibration's warnings, and, with breakage, nodes whose net force at the start
+    /// exceeds what breaks their weakest intact bond (`k s_c ℓ`): those bonds break before any
+    /// load reaches them.
+    fn preflight(&self, _x: &[Vector3<f64>], f: &[Vector3<f64>], ctx: &Ctx) -> Preflight {
+        let mut out = Preflight {
+            warnings: self.warnings.clone(),
+            ..Default::default()
+        };
+        let Some(state) = ctx.breaks else {
+            return out;
+        };
+        let mut over = 0usize;
+        let mut worst: Option<(f64, usize, f64)> = None;
+        for (p, fp) in f.iter().enumerate() {
+            let weakest = ctx
+                .topo
+                .incident(p)
+                .filter(|&b| !state.is_broken(b))
+                .map(|b| self.k[b] * self.params[b].dr_crit)
+                .fold(f64::INFINITY, f64::min);
+            let ratio = fp.norm() / weakest;
+            if ratio > 1.0 {
+                over += 1;
+            }
+            if weakest.is_finite() && worst.is_none_or(|(r, _, _)| ratio > r) {
+                worst = Some((ratio, p, weakest));
+            }
+        }
+        if let Some((ratio, p, weakest)) = worst {
+            out.values
+                .insert("largest_force_over_break_force".into(), ratio.into());
+            if over > 0 {
+                out.warnings.push(format!(
+                    "{over} node{} start{} with a net force above the force that breaks {} weakest \
+                     bond (node {p}, fibre {}: {:.4} pN against {weakest:.4} pN): bonds break before \
+                     any load reaches them, the start is far from equilibrium",
+                    if over == 1 { "" } else { "s" },
+                    if over == 1 { "s" } else { "" },
+                    if over == 1 { "its" } else { "their" },
+                    ctx.net.fibre[p],
+                    f[p].norm()
+                ));
+            }
+        }
+        out
     }
 
     fn stiffness_hint(&self) -> &'static str {

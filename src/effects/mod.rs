@@ -18,6 +18,7 @@
 pub mod bending;
 pub mod bonds;
 pub mod breakage;
+pub mod calibration;
 pub mod contact;
 pub mod crosslinks;
 pub mod interchange;
@@ -75,6 +76,15 @@ impl EffectState {
             .find(|(n, _)| n == name)
             .map(|(_, v)| v.as_slice())
     }
+}
+
+/// What an effect tells `perinet check`, and the start of `perinet run`, about the state a
+/// run starts from: quantities only it can measure (keys with units, merged with the other
+/// effects' under `initial`) and what the user should know before running.
+#[derive(Debug, Clone, Default)]
+pub struct Preflight {
+    pub values: serde_json::Map<String, serde_json::Value>,
+    pub warnings: Vec<String>,
 }
 
 /// A force-producing effect. Every method but `name`, `energy_column` and `add_forces` has a
@@ -139,6 +149,12 @@ pub trait Effect: std::any::Any + Send + Sync {
     /// merged into one JSON object with the other effects').
     fn report(&self) -> serde_json::Map<String, serde_json::Value> {
         serde_json::Map::new()
+    }
+
+    /// The pre-flight of this effect at positions `x` (the start of a run), where `f` is the
+    /// total force on every node (pN).
+    fn preflight(&self, _x: &[Vector3<f64>], _f: &[Vector3<f64>], _ctx: &Ctx) -> Preflight {
+        Preflight::default()
     }
 
     /// Per-node arrays for VTK frames (name, one value per node).

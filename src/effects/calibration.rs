@@ -1,0 +1,435 @@
+//! The micromodulus calibrated on the bonds a network has (`material.micromodulus =
+//! "calibrated"`, docs/physics.md "Micromodulus").
+//!
+//! The requirement (SPEC): a fibre under uniform strain ε carries E A ε across any interior
+//! cut. A bond of reference length |ξ| stretched by ε|ξ| carries `c w ε` with
+//! `w = g(|ξ|) V_p V_q |ξ|/ℓ` (ℓ = max(|ξ|, floor)), so the requirement is, for every cut t
+//! between consecutive nodes of a fibre, `Σ_{bonds over t} c_b w_b = E A`. It is also the
+//! one-dimensional patch test: the net force on a node under uniform strain is the difference
+//! of the cut forces on its two sides, so exact cuts make uniform strain an equilibrium.
+//!
+//! On a regular fibre of spacing Δ every interior cut sees the same bonds and one c does it
+//! (the regular rule, [`regular`]). A real network (a node table, a LAMMPS file, a digitised
+//! micrograph) is irregular, and may state a nominal spacing the nodes do not have. So, per
+//! fibre:
+//! 1. every cut with at least one horizon of fibre on both sides (by arclength) is *interior*;
+//! 2. the fibre's base value is `c_f = E A / median_t Σ w` over its interior cuts, so that a
+//!    fibre whose nodes are regular at any spacing gets exactly the regular value (and a
+//!    fibre shorter than two horizons the regular rule at its mean segment length);
+//! 3. each bond gets a factor β_b, the product of one factor per interior cut it crosses,
+//!    found by iterative proportional fitting (cut by cut, scale the bonds over it to E A):
+//!    the positive solution closest to β = 1 in relative entropy. Cuts already within
+//!    [`SNAP`] of E A are left alone, so a regular fibre keeps β = 1 exactly and generated
+//!    networks keep their exact numbers.
+//!
+//! Crosslink bonds join two fibres and take the mean of their base values. Cuts near a fibre
+//! end are not interior: their bonds are not corrected (the peridynamic surface effect stays,
+//! as it always was). The continuum rule is `c = 2E/(A h²)` for every bond, uncorrected.
+
+use crate::error::{Error, Result};
+use crate::material::{Material, Micromodulus};
+use crate::network::topology::{BondKind, Topology, HORIZON_TOL};
+use crate::network::Network;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Relative tolerance below which a cut (or a fibre's base value) counts as already exact:
+/// far above rounding (1e-16), far below anything physical.
+pub const SNAP: f64 = 1e-12;
+
+/// Most sweeps of the iterative fit per fibre (±20 % jitter needs about 50).
+const MAX_SWEEPS: usize = 10_000;
+
+/// What the calibration did, as `perinet check` and the summary show it (`micromodulus`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct CalibrationReport {
+    pub rule: Micromodulus,
+    /// The micromodulus of fibre bonds before per-cut factors: the one value when every fibre
+    /// shares it (generated, straight and regular networks), else the mean over fibre bonds.
+    pub c_pN_per_nm6: f64,
+    pub c_min_pN_per_nm6: f64,
+    pub c_max_pN_per_nm6: f64,
+    /// Neighbours per side a fibre node has within the horizon: the most common count at
+    /// interior nodes (those between two interior cuts), and the least and most.
+    pub m: usize,
+    pub m_min: usize,
+    pub m_max: usize,
+    /// Cuts with at least one horizon of fibre on each side: where E A is enforced.
+    pub interior_cuts: usize,
+    /// Fibre bonds whose per-cut factor is not exactly 1, and the range of the factors.
+    pub corrected_bonds: usize,
+    pub correction_min: f64,
+    pub correction_max: f64,
+    /// Largest |F/(E A ε) − 1| over the interior cuts after calibration (none: continuum).
+    pub cut_force_error_max: Option<f64>,
+    /// Fibres shorter than two horizons (no interior cut): regular rule at their mean segment.
+    pub short_fibres: usize,
+}
+
+/// The micromodulus of every bond.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    /// c of every bond (pN/nm⁶), in bond order.
+    pub c: Vec<f64>,
+    pub report: CalibrationReport,
+    /// Problems the geometry leaves (nodes without bonds, a fit that did not converge).
+    pub warnings: Vec<String>,
+}
+
+/// The regular rule: on a straight fibre of spacing Δ and node volume V with m = ⌊h/Δ⌋
+/// neighbours per side, k bonds of length kΔ cross an interior cut for k = 1..m, so
+/// `c = E A / (V² Σ_k k g(kΔ) kΔ/ℓ_k)`. Returns (c, m).
+pub fn regular(mat: &Material, spacing: f64, volume: f64) -> (f64, usize) {
+    let (area, horizon) = (mat.area(), mat.horizon);
+    let m = (horizon / spacing * (1.0 + HORIZON_TOL)).floor() as usize;
+    let sum: f64 = (1..=m)
+        .map(|k| {
+            let len = k as f64 * spacing;
+            k as f64 * mat.influence.at(len, horizon) * len / len.max(mat.bond_length_floor)
+        })
+        .sum();
+    (mat.youngs_modulus * area / (volume * volume * sum), m)
+}
+
+/// A segment of a fibre longer than the horizon: no bond can join its ends, so the fibre
+/// would fall apart there and no micromodulus can make it carry E A ε. Refused, by name.
+pub fn check_segments(net: &Network, horizon: f64, scene: &Path) -> Result<()> {
+    let reach = horizon * (1.0 + HORIZON_TOL);
+    for k in 0..net.fibres() {
+        let r = net.fibre_range(k);
+        for i in r.start + 1..r.end {
+            let (a, b) = (net.x0[i - 1], net.x0[i]);
+            let d = (b - a).norm();
+            if d > reach {
+                return Err(Error::Network(format!(
+                    "{}: fibre {k} has a segment of {d} nm between its nodes {} and {} \
+                     (network nodes {} at [{}, {}, {}] and {} at [{}, {}, {}]), longer than the \
+                     horizon `material.horizon` = {horizon} nm: no bond joins them, so the fibre \
+                     would fall apart there; split the fibre in two, or raise the horizon",
+                    scene.display(),
+                    i - 1 - r.start,
+                    i - r.start,
+                    i - 1,
+                    a.x,
+                    a.y,
+                    a.z,
+                    i,
+                    b.x,
+                    b.y,
+                    b.z
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One fibre's part of the fit: its bonds and what the fit found.
+struct FibreFit {
+    /// Base value c_f (pN/nm⁶).
+    c: f64,
+    /// Per-bond factor β of the fibre's bonds (same order as the bonds given).
+    beta: Vec<f64>,
+    interior_cuts: usize,
+    error: f64,
+    sweeps_exhausted: bool,
+    /// Neighbour counts per side at interior nodes.
+    sides: Vec<usize>,
+    short: bool,
+}
+
+/// The micromodulus of every bond of `topo` on `net` with node volumes `volume`.
+pub fn calibrate(net: &Network, topo: &Topology, volume: &[f64], mat: &Material) -> Calibration {
+    let nominal = regular(mat, net.spacing, mat.area() * net.spacing);
+    let mut per_fibre: Vec<Vec<usize>> = vec![Vec::new(); net.fibres()];
+    for b in 0..topo.len() {
+        if topo.kind[b] == BondKind::Fibre {
+            per_fibre[net.fibre[topo.pairs[b].0 as usize] as usize].push(b);
+        }
+    }
+    let fits: Vec<FibreFit> = per_fibre
+        .iter()
+        .enumerate()
+        .map(|(f, bonds)| fit_fibre(net, topo, volume, mat, f, bonds, nominal))
+        .collect();
+    let continuum = mat.micromodulus == Micromodulus::Continuum;
+    let c_continuum = 2.0 * mat.youngs_modulus / (mat.area() * mat.horizon * mat.horizon);
+    let mut c = vec![0.0; topo.len()];
+    for (f, bonds) in per_fibre.iter().enumerate() {
+        for (&b, &beta) in bonds.iter().zip(&fits[f].beta) {
+            c[b] = if continuum {
+                c_continuum
+            } else {
+                fits[f].c * beta
+            };
+        }
+    }
+    for (b, cb) in c.iter_mut().enumerate() {
+        if topo.kind[b] == BondKind::Crosslink {
+            let (i, j) = topo.pairs[b];
+            let (fi, fj) = (net.fibre[i as usize], net.fibre[j as usize]);
+            *cb = if continuum {
+                c_continuum
+            } else {
+                0.5 * (fits[fi as usize].c + fits[fj as usize].c)
+            };
+        }
+    }
+    let report = summarise(mat, &per_fibre, &fits, nominal, c_continuum);
+    let mut warnings = unbonded_nodes(net, topo);
+    for (f, fit) in fits.iter().enumerate() {
+        if fit.sweeps_exhausted && !continuum {
+            warnings.push(format!(
+                "fibre {f}: the per-cut calibration did not converge in {MAX_SWEEPS} sweeps \
+                 (largest cut-force error {:.3e}); its bonds are as stiff as the fit got them",
+                fit.error
+            ));
+        }
+    }
+    Calibration {
+        c,
+        report,
+        warnings,
+    }
+}
+
+/// The fit of fibre `f` whose fibre bonds are `bonds`.
+fn fit_fibre(
+    net: &Network,
+    topo: &Topology,
+    volume: &[f64],
+    mat: &Material,
+    f: usize,
+    bonds: &[usize],
+    nominal: (f64, usize),
+) -> FibreFit {
+    let range = net.fibre_range(f);
+    let (lo, n) = (range.start, range.len());
+    let h = mat.horizon;
+    // Arclength along the fibre, and the interior cuts (t between local nodes t and t + 1).
+    let mut s = vec![0.0; n];
+    for t in 1..n {
+        s[t] = s[t - 1] + (net.x0[lo + t] - net.x0[lo + t - 1]).norm();
+    }
+    let reach = h * (1.0 - HORIZON_TOL);
+    let cuts = n.saturating_sub(1);
+    // Bonds over each cut (CSR), and each bond's weight w = g V_p V_q |ξ|/ℓ.
+    let w: Vec<f64> = bonds
+        .iter()
+        .map(|&b| {
+            let (i, j) = topo.pairs[b];
+            let r0 = topo.r0[b];
+            mat.influence.at(r0, h) * volume[i as usize] * volume[j as usize] * r0
+                / r0.max(mat.bond_length_floor)
+        })
+        .collect();
+    let span = |k: usize| {
+        let (i, j) = topo.pairs[bonds[k]];
+        (i as usize - lo)..(j as usize - lo)
+    };
+    let mut off = vec![0usize; cuts + 1];
+    for k in 0..bonds.len() {
+        for t in span(k) {
+            off[t + 1] += 1;
+        }
+    }
+    for t in 0..cuts {
+        off[t + 1] += off[t];
+    }
+    let mut over = vec![0usize; off[cuts]];
+    let mut fill = off.clone();
+    for k in 0..bonds.len() {
+        for t in span(k) {
+            over[fill[t]] = k;
+            fill[t] += 1;
+        }
+    }
+    let sum_over = |t: usize, beta: &[f64]| -> f64 {
+        over[off[t]..off[t + 1]]
+            .iter()
+            .map(|&k| w[k] * beta[k])
+            .sum()
+    };
+    let ones = vec![1.0; bonds.len()];
+    let interior: Vec<usize> = (0..cuts)
+        .filter(|&t| s[t + 1] - s[0] >= reach && s[n - 1] - s[t] >= reach)
+        .filter(|&t| sum_over(t, &ones) > 0.0)
+        .collect();
+    let target = mat.youngs_modulus * mat.area();
+    let snap = |c: f64| {
+        if (c / nominal.0 - 1.0).abs() <= SNAP {
+            nominal.0
+        } else {
+            c
+        }
+    };
+    let short = interior.is_empty();
+    let c = if short {
+        if n > 1 {
+            let v = range.clone().map(|p| volume[p]).sum::<f64>() / n as f64;
+            snap(regular(mat, s[n - 1] / (n - 1) as f64, v).0)
+        } else {
+            nominal.0
+        }
+    } else {
+        let mut sums: Vec<f64> = interior.iter().map(|&t| sum_over(t, &ones)).collect();
+        sums.sort_by(f64::total_cmp);
+        snap(target / sums[sums.len() / 2])
+    };
+    let mut beta = ones;
+    let mut sweeps_exhausted = !interior.is_empty();
+    for _ in 0..MAX_SWEEPS {
+        let mut worst = 0.0f64;
+        for &t in &interior {
+            let r = target / (c * sum_over(t, &beta));
+            worst = worst.max((r - 1.0).abs());
+            if (r - 1.0).abs() > SNAP {
+                for &k in &over[off[t]..off[t + 1]] {
+                    beta[k] *= r;
+                }
+            }
+        }
+        if worst <= SNAP {
+            sweeps_exhausted = false;
+            break;
+        }
+    }
+    let error = interior
+        .iter()
+        .map(|&t| (c * sum_over(t, &beta) / target - 1.0).abs())
+        .fold(0.0, f64::max);
+    // Neighbours per side of nodes between two interior cuts.
+    let mut sides = Vec::new();
+    for w in interior.windows(2).filter(|w| w[1] == w[0] + 1) {
+        let p = w[1];
+        let left = bonds
+            .iter()
+            .filter(|&&b| topo.pairs[b].1 as usize == lo + p);
+        let right = bonds
+            .iter()
+            .filter(|&&b| topo.pairs[b].0 as usize == lo + p);
+        sides.push(left.count());
+        sides.push(right.count());
+    }
+    FibreFit {
+        c,
+        beta,
+        interior_cuts: interior.len(),
+        error,
+        sweeps_exhausted,
+        sides,
+        short: short && n > 1,
+    }
+}
+
+fn summarise(
+    mat: &Material,
+    per_fibre: &[Vec<usize>],
+    fits: &[FibreFit],
+    nominal: (f64, usize),
+    c_continuum: f64,
+) -> CalibrationReport {
+    let continuum = mat.micromodulus == Micromodulus::Continuum;
+    let bonded: Vec<(&FibreFit, usize)> = fits
+        .iter()
+        .zip(per_fibre)
+        .filter(|(_, b)| !b.is_empty())
+        .map(|(f, b)| (f, b.len()))
+        .collect();
+    let (mut lo, mut hi, mut sum, mut count) = (f64::INFINITY, 0.0f64, 0.0, 0usize);
+    for (f, n) in &bonded {
+        lo = lo.min(f.c);
+        hi = hi.max(f.c);
+        sum += f.c * *n as f64;
+        count += n;
+    }
+    let c = if count == 0 {
+        nominal.0
+    } else if lo == hi {
+        lo
+    } else {
+        sum / count as f64
+    };
+    let (c, lo, hi) = if continuum {
+        (c_continuum, c_continuum, c_continuum)
+    } else if count == 0 {
+        (c, c, c)
+    } else {
+        (c, lo, hi)
+    };
+    let sides: Vec<usize> = fits.iter().flat_map(|f| f.sides.iter().copied()).collect();
+    let mut hist = std::collections::BTreeMap::new();
+    for &s in &sides {
+        *hist.entry(s).or_insert(0usize) += 1;
+    }
+    let m = hist
+        .iter()
+        .max_by_key(|(&s, &n)| (n, std::cmp::Reverse(s)))
+        .map_or(nominal.1, |(&s, _)| s);
+    let betas = || {
+        fits.iter()
+            .flat_map(|f| f.beta.iter().copied())
+            .filter(|_| !continuum)
+    };
+    CalibrationReport {
+        rule: mat.micromodulus,
+        c_pN_per_nm6: c,
+        c_min_pN_per_nm6: lo,
+        c_max_pN_per_nm6: hi,
+        m,
+        m_min: sides.iter().copied().min().unwrap_or(m),
+        m_max: sides.iter().copied().max().unwrap_or(m),
+        interior_cuts: fits.iter().map(|f| f.interior_cuts).sum(),
+        corrected_bonds: betas().filter(|&b| b != 1.0).count(),
+        correction_min: betas().fold(1.0, f64::min),
+        correction_max: betas().fold(1.0, f64::max),
+        cut_force_error_max: (!continuum).then(|| fits.iter().map(|f| f.error).fold(0.0, f64::max)),
+        short_fibres: fits.iter().filter(|f| f.short).count(),
+    }
+}
+
+/// Nodes no bond reaches: they move freely and carry nothing.
+fn unbonded_nodes(net: &Network, topo: &Topology) -> Vec<String> {
+    let lonely: Vec<usize> = (0..net.nodes()).filter(|&p| topo.degree(p) == 0).collect();
+    if lonely.is_empty() {
+        return Vec::new();
+    }
+    let named: Vec<String> = lonely
+        .iter()
+        .take(5)
+        .map(|&p| {
+            let f = net.fibre[p] as usize;
+            let x = net.x0[p];
+            format!(
+                "node {p} (fibre {f} of {} node{}, at [{}, {}, {}])",
+                net.fibre_range(f).len(),
+                if net.fibre_range(f).len() == 1 {
+                    ""
+                } else {
+                    "s"
+                },
+                x.x,
+                x.y,
+                x.z
+            )
+        })
+        .collect();
+    let more = if lonely.len() > named.len() {
+        format!(" and {} more", lonely.len() - named.len())
+    } else {
+        String::new()
+    };
+    vec![format!(
+        "{} node{} no bond, so {} freely and carr{} no load: {}{more}",
+        lonely.len(),
+        if lonely.len() == 1 { " has" } else { "s have" },
+        if lonely.len() == 1 {
+            "it moves"
+        } else {
+            "they move"
+        },
+        if lonely.len() == 1 { "ies" } else { "y" },
+        named.join(", ")
+    )]
+}
