@@ -22,6 +22,8 @@
 //!    [`SNAP`] of E A are left alone, so a regular fibre keeps β = 1 exactly and generated
 //!    networks keep their exact numbers.
 //!
+//! Bonds between nodes more than a horizon apart along their fibre (a fibre that folds back
+//! onto itself) are self-contacts: they take the fibre's base value and no cut counts them.
 //! Crosslink bonds join two fibres and take the mean of their base values. Cuts near a fibre
 //! end are not interior: their bonds are not corrected (the peridynamic surface effect stays,
 //! as it always was). The continuum rule is `c = 2E/(A h²)` for every bond, uncorrected.
@@ -38,7 +40,7 @@ use std::path::Path;
 pub const SNAP: f64 = 1e-12;
 
 /// Most sweeps of the iterative fit per fibre (±20 % jitter needs about 50).
-const MAX_SWEEPS: usize = 10_000;
+const MAX_SWEEPS: usize = 1000;
 
 /// What the calibration did, as `perinet check` and the summary show it (`micromodulus`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,6 +67,9 @@ pub struct CalibrationReport {
     pub cut_force_error_max: Option<f64>,
     /// Fibres shorter than two horizons (no interior cut): regular rule at their mean segment.
     pub short_fibres: usize,
+    /// Fibre bonds between nodes more than a horizon apart along their fibre (it folds back
+    /// onto itself): self-contacts, at the fibre's base value and in no cut's sum.
+    pub self_contact_bonds: usize,
 }
 
 /// The micromodulus of every bond.
@@ -131,6 +136,8 @@ struct FibreFit {
     c: f64,
     /// Per-bond factor β of the fibre's bonds (same order as the bonds given).
     beta: Vec<f64>,
+    /// Bonds between nodes more than a horizon apart along the fibre.
+    self_contact: usize,
     interior_cuts: usize,
     error: f64,
     sweeps_exhausted: bool,
@@ -214,6 +221,17 @@ fn fit_fibre(
     }
     let reach = h * (1.0 - HORIZON_TOL);
     let cuts = n.saturating_sub(1);
+    // Bonds along the fibre: at most one horizon of fibre apart by arclength. A bond between
+    // nodes farther apart along the fibre (it folds back onto itself, or bends sharply enough
+    // that a chord of many segments falls inside the horizon) is a self-contact, not part of
+    // the fibre's axial stiffness: like a crosslink it takes the base value and no cut counts
+    // it (this also keeps the fit linear in the fibre's length when a fibre crumples).
+    let along: Vec<usize> = (0..bonds.len())
+        .filter(|&k| {
+            let (i, j) = topo.pairs[bonds[k]];
+            s[j as usize - lo] - s[i as usize - lo] <= h * (1.0 + HORIZON_TOL)
+        })
+        .collect();
     // Bonds over each cut (CSR), and each bond's weight w = g V_p V_q |ξ|/ℓ.
     let w: Vec<f64> = bonds
         .iter()
@@ -229,7 +247,7 @@ fn fit_fibre(
         (i as usize - lo)..(j as usize - lo)
     };
     let mut off = vec![0usize; cuts + 1];
-    for k in 0..bonds.len() {
+    for &k in &along {
         for t in span(k) {
             off[t + 1] += 1;
         }
@@ -239,7 +257,7 @@ fn fit_fibre(
     }
     let mut over = vec![0usize; off[cuts]];
     let mut fill = off.clone();
-    for k in 0..bonds.len() {
+    for &k in &along {
         for t in span(k) {
             over[fill[t]] = k;
             fill[t] += 1;
@@ -299,22 +317,22 @@ fn fit_fibre(
         .iter()
         .map(|&t| (c * sum_over(t, &beta) / target - 1.0).abs())
         .fold(0.0, f64::max);
-    // Neighbours per side of nodes between two interior cuts.
+    // Neighbours per side (along the fibre) of nodes between two interior cuts.
+    let (mut left, mut right) = (vec![0usize; n], vec![0usize; n]);
+    for &k in &along {
+        let (i, j) = topo.pairs[bonds[k]];
+        right[i as usize - lo] += 1;
+        left[j as usize - lo] += 1;
+    }
     let mut sides = Vec::new();
     for w in interior.windows(2).filter(|w| w[1] == w[0] + 1) {
-        let p = w[1];
-        let left = bonds
-            .iter()
-            .filter(|&&b| topo.pairs[b].1 as usize == lo + p);
-        let right = bonds
-            .iter()
-            .filter(|&&b| topo.pairs[b].0 as usize == lo + p);
-        sides.push(left.count());
-        sides.push(right.count());
+        sides.push(left[w[1]]);
+        sides.push(right[w[1]]);
     }
     FibreFit {
         c,
         beta,
+        self_contact: bonds.len() - along.len(),
         interior_cuts: interior.len(),
         error,
         sweeps_exhausted,
@@ -386,6 +404,7 @@ fn summarise(
         correction_max: betas().fold(1.0, f64::max),
         cut_force_error_max: (!continuum).then(|| fits.iter().map(|f| f.error).fold(0.0, f64::max)),
         short_fibres: fits.iter().filter(|f| f.short).count(),
+        self_contact_bonds: fits.iter().map(|f| f.self_contact).sum(),
     }
 }
 
