@@ -80,6 +80,32 @@ pub fn build_network(scene: &LoadedScene) -> Result<Network> {
     let net = s
         .network
         .build(s.seed, &scene.path, &|rel: &str| scene.resolve(rel))?;
+    // A spacing the file's coordinates give (no `spacing` in the scene) is guarded too:
+    // coordinates in metres give segments of 1e-9 nm.
+    if !s.allow_implausible
+        && s.network
+            .validate(&crate::error::Checker { path: &scene.path })?
+            .is_none()
+    {
+        let field = format!("{}.spacing", crate::scene::network_field(&s.network));
+        let c = crate::error::Checker { path: &scene.path };
+        crate::material::LENGTH
+            .check(&c, &field, net.spacing)
+            .map_err(|e| match e {
+                crate::Error::Invalid {
+                    path,
+                    field,
+                    value,
+                    allowed,
+                } => crate::Error::Invalid {
+                    path,
+                    field,
+                    value: format!("absent, so the nodes' mean segment {value} nm"),
+                    allowed: format!("{allowed} (or the coordinates are not in nm)"),
+                },
+                e => e,
+            })?;
+    }
     check_horizon(&scene.path, s.material.horizon, net.spacing)?;
     Ok(net)
 }
@@ -146,6 +172,7 @@ impl Model {
             .as_ref()
             .filter(|_| s.effects.bonds.is_some())
             .map(|b| BreakState::new(&topo, b));
+        loading::check(&net, &s.loading, &scene.path)?;
         let load = loading::setup(&net, &s.loading);
         let mut model = Model {
             net,

@@ -498,6 +498,58 @@ const CASES: &[Case] = &[
         ],
         names_scene: true,
     },
+    Case {
+        file: "material_youngs_in_pa",
+        fragments: &[
+            "field `material.youngs_modulus` = 1.5e9",
+            "in [0.001, 1e7] MPa",
+            "1.5e9 looks like Pa (1.5e9 Pa = 1500 MPa): the unit is MPa",
+            "`allow_implausible = true`",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "material_diameter_in_metres",
+        fragments: &[
+            "field `material.diameter` = 1.2e-9",
+            "looks like m (1.2e-9 m = 1.2 nm): the unit is nm",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "generate_spacing_in_metres",
+        fragments: &[
+            "field `network.generate.spacing` = 1e-9",
+            "looks like m (1e-9 m = 1 nm): the unit is nm",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "table_in_metres",
+        fragments: &[
+            "field `network.table.spacing` = absent, so the nodes' mean segment 1.05e-9 nm",
+            "looks like m",
+            "or the coordinates are not in nm",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "table_segment_beyond_horizon",
+        fragments: &[
+            "fibre 0 has a segment of 4.5 nm between its nodes 1 and 2",
+            "at [1, 0, 0] and 2 at [5.5, 0, 0]",
+            "`material.horizon` = 3 nm",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "loading_grips_meet",
+        fragments: &[
+            "field `loading.grip_width` = 10",
+            "less than half the network's extent along x (20 nm, so < 10 nm)",
+        ],
+        names_scene: true,
+    },
 ];
 
 fn root() -> &'static Path {

@@ -5,7 +5,7 @@
 //! rises linearly from −v0 at the inner edge of one grip to +v0 at the inner edge of the
 //! other, matching the grips so that no shock starts at their edges.
 
-use crate::error::{Checker, Result};
+use crate::error::{Checker, Error, Result};
 use crate::network::Network;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -19,6 +19,17 @@ pub enum LoadMode {
     Uniaxial,
     /// No grips.
     None,
+}
+
+impl LoadMode {
+    /// Whether x and y are loaded.
+    pub fn loaded(self) -> [bool; 2] {
+        match self {
+            LoadMode::Biaxial => [true, true],
+            LoadMode::Uniaxial => [true, false],
+            LoadMode::None => [false, false],
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -93,8 +104,9 @@ pub struct Grips {
     pub speed: f64,
     /// Loaded directions (x, y).
     pub loaded: [bool; 2],
-    /// Length between the grips' inner edges along x (nm): strain = 2 v0 t / this.
-    pub effective_length: f64,
+    /// Length between the grips' inner edges along x and along y (nm): the strain of each
+    /// direction is 2 v0 t / its own length.
+    pub effective_length: [f64; 2],
 }
 
 /// Grips, initial velocities and the per-component free mask (1 free, 0 prescribed).
@@ -107,11 +119,7 @@ pub struct LoadSetup {
 /// The grips, initial velocities and free mask of `net` under `load`.
 pub fn setup(net: &Network, load: &Loading) -> LoadSetup {
     let n = net.nodes();
-    let loaded = match load.mode {
-        LoadMode::Biaxial => [true, true],
-        LoadMode::Uniaxial => [true, false],
-        LoadMode::None => [false, false],
-    };
+    let loaded = load.mode.loaded();
     let [lo, hi] = net.bounds;
     let w = load.grip_width;
     let v0 = load.velocity;
@@ -166,7 +174,7 @@ pub fn setup(net: &Network, load: &Loading) -> LoadSetup {
             mask,
             speed: v0,
             loaded,
-            effective_length: (hi.x - lo.x) - 2.0 * w,
+            effective_length: [0, 1].map(|k| (hi[k] - lo[k]) - 2.0 * w),
         }),
         velocity,
         free,
@@ -184,8 +192,46 @@ impl Grips {
             .sum()
     }
 
-    /// Nominal strain 2 v0 t / L_eff.
+    /// Nominal strain along x, 2 v0 t / L_x (the `strain` column).
     pub fn strain(&self, t: f64) -> f64 {
-        2.0 * self.speed * t / self.effective_length
+        self.strain_along(0, t)
     }
+
+    /// Nominal strain along x (k = 0) or y (k = 1): 2 v0 t over that direction's own length
+    /// between the grips; None when the direction is not loaded.
+    pub fn strain_in(&self, k: usize, t: f64) -> Option<f64> {
+        self.loaded[k].then(|| self.strain_along(k, t))
+    }
+
+    fn strain_along(&self, k: usize, t: f64) -> f64 {
+        2.0 * self.speed * t / self.effective_length[k]
+    }
+
+    /// Fraction of the nodes of a network of `nodes` nodes that the grips hold.
+    pub fn gripped_fraction(&self, nodes: usize) -> f64 {
+        self.nodes.len() as f64 / nodes.max(1) as f64
+    }
+}
+
+/// Grips that meet: in a loaded direction the network must be longer than its two grips,
+/// or nothing is left between them to stretch (and the strain divides by zero).
+pub fn check(net: &Network, load: &Loading, scene: &std::path::Path) -> Result<()> {
+    let loaded = load.mode.loaded();
+    let [lo, hi] = net.bounds;
+    for k in 0..2 {
+        let extent = hi[k] - lo[k];
+        if loaded[k] && extent - 2.0 * load.grip_width <= 0.0 {
+            return Err(Error::Invalid {
+                path: scene.to_path_buf(),
+                field: "loading.grip_width".into(),
+                value: load.grip_width.to_string(),
+                allowed: format!(
+                    "less than half the network's extent along {} ({extent} nm, so < {} nm):                      the two grips would meet and leave nothing between them to stretch",
+                    ["x", "y"][k],
+                    0.5 * extent
+                ),
+            });
+        }
+    }
+    Ok(())
 }

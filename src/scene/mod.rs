@@ -4,7 +4,7 @@
 
 mod schema;
 mod validate;
-pub(crate) use validate::check_horizon;
+pub(crate) use validate::{check_horizon, network_field};
 
 pub use crate::effects::bending::Bending;
 pub use crate::effects::bonds::BondsSection;

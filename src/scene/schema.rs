@@ -26,6 +26,11 @@ pub struct Scene {
     /// Seed of every random draw (network, crosslink map, critical strains).
     #[serde(default)]
     pub seed: u64,
+    /// Accept an E, a diameter, a spacing or a horizon outside the range of any fibre (the
+    /// guard against unit slips, `material::Plausible`). Not serialised when false, so that
+    /// scenes without it keep their checkpoint digest.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_implausible: bool,
     pub network: NetworkSource,
     #[serde(default)]
     pub material: Material,

@@ -3,6 +3,8 @@
 
 use super::schema::*;
 use crate::error::{Checker, Error, Result};
+use crate::material::LENGTH;
+use crate::network::source::NetworkSource;
 use std::path::Path;
 
 pub(super) fn validate(s: &Scene, path: &Path) -> Result<()> {
@@ -12,6 +14,12 @@ pub(super) fn validate(s: &Scene, path: &Path) -> Result<()> {
     }
     let spacing = s.network.validate(&c)?;
     s.material.validate(&c)?;
+    if !s.allow_implausible {
+        s.material.check_plausible(&c)?;
+        if let Some(sp) = spacing {
+            LENGTH.check(&c, &format!("{}.spacing", network_field(&s.network)), sp)?;
+        }
+    }
     if let Some(sp) = spacing {
         check_horizon(path, s.material.horizon, sp)?;
     }
@@ -76,6 +84,16 @@ fn check_dump_name(c: &Checker, name: &str) -> Result<()> {
                 RUN_FILES.join(", ")
             ),
         ))
+    }
+}
+
+/// The scene's name of a network section, e.g. `network.table`.
+pub(crate) fn network_field(n: &NetworkSource) -> &'static str {
+    match n {
+        NetworkSource::Generate(_) => "network.generate",
+        NetworkSource::Straight(_) => "network.straight",
+        NetworkSource::Table(_) => "network.table",
+        NetworkSource::Lammps(_) => "network.lammps",
     }
 }
 
