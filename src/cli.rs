@@ -7,7 +7,7 @@ use crate::integrate::with_threads;
 use crate::io::lammps::{self, DeckKind, ExportOptions};
 use crate::io::{atomic, table};
 use crate::model::Model;
-use crate::report;
+use crate::report::{self, CheckOptions};
 use crate::scene::LoadedScene;
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -44,24 +44,40 @@ pub enum Command {
     },
     /// Generate the network alone and write it as .vtp or as a node-table .csv.
     Generate {
+        /// Scene file (TOML) whose `[network.*]` section is generated.
         scene: PathBuf,
+        /// File to write: `.vtp` (VTK PolyData) or `.csv` (a node table `fibre,x,y,z`).
         #[arg(long)]
         out: PathBuf,
     },
     /// Per-node forces at the reference state or at a uniform strain, without time stepping.
     Forces {
+        /// Scene file (TOML).
         scene: PathBuf,
+        /// CSV file of per-node forces to write (`node,fibre,fx_pN,fy_pN,fz_pN`).
         #[arg(long)]
         out: PathBuf,
         /// Uniform strain EXX,EYY applied about the origin.
         #[arg(long, value_parser = parse_strain)]
         strain: Option<(f64, f64)>,
     },
-    /// Validate a scene and print its derived quantities without running it.
-    Check { scene: PathBuf },
+    /// The pre-flight of a scene: validate it, print what follows from it and the state the
+    /// run starts from, time a few steps for an estimate of the wall time, and warn about
+    /// anything that looks wrong (JSON on stdout, warnings on stderr).
+    Check {
+        /// Scene file (TOML); without one, the built-in paper run S2 (as `run` takes).
+        scene: Option<PathBuf>,
+        /// Steps to time and to watch for bonds breaking at the start (0: none).
+        #[arg(long, default_value_t = CheckOptions::default().probe_steps)]
+        probe_steps: u64,
+        /// Worker threads (0: one per core), as for `run`.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+    },
     /// Run one of the paper's studies (or all) and write its histories, figures, VTK frames
     /// and a page comparing the paper's finding with perinet's.
     Study {
+        /// Which study: s1 … s6, map, accuracy, or all.
         name: crate::studies::StudyName,
         /// Output folder (default: out/study-NAME).
         #[arg(long)]
@@ -88,6 +104,7 @@ pub enum Command {
     },
     /// Time the force kernels on a scene (default: the built-in S2 network).
     Bench {
+        /// Scene file (TOML); without one, the built-in paper run S2.
         scene: Option<PathBuf>,
         /// Steps per repetition.
         #[arg(long, default_value_t = 200)]
@@ -95,11 +112,13 @@ pub enum Command {
         /// Repetitions; the median is reported.
         #[arg(long, default_value_t = 5)]
         repeat: usize,
+        /// Worker threads.
         #[arg(long, default_value_t = 1)]
         threads: usize,
     },
     /// Export a scene to LAMMPS: data file, input deck and the equivalent perinet scene.
     ExportLammps {
+        /// Scene file (TOML) to export.
         scene: PathBuf,
         /// Output folder (created): data.perinet, in.forces or in.run, scene.toml.
         #[arg(long)]
@@ -190,7 +209,14 @@ pub fn run(cli: Cli) -> Result<()> {
         ),
         Command::Generate { scene, out } => generate(&scene, &out),
         Command::Forces { scene, out, strain } => forces(&scene, &out, strain),
-        Command::Check { scene } => check(&scene),
+        Command::Check {
+            scene,
+            probe_steps,
+            threads,
+        } => {
+            let loaded = load(scene.as_deref())?;
+            with_threads(threads, || check(&loaded, CheckOptions { probe_steps }))?
+        }
         Command::Study {
             name,
             out,
@@ -260,8 +286,14 @@ fn run_scene(scene: Option<&Path>, opts: RunOptions) -> Result<()> {
         s.steps, s.dt_ns, s.wall_s, s.steps_per_s, s.ns_per_node_step, s.threads
     );
     println!(
-        "peak F_x {:.2} pN at {:.2} ns, peak F_y {:.2} pN at {:.2} ns, work {:.4e} zJ, broken bonds {}",
-        s.peak_force_x_pN, s.peak_force_x_time_ns, s.peak_force_y_pN, s.peak_force_y_time_ns, s.work_end_zJ, s.broken_bonds
+        "peak F_x {:.2} pN at {:.2} ns, peak F_y {:.2} pN at {:.2} ns (±{} ns average), work {:.4e} zJ, broken bonds {}",
+        s.peak_force_x_pN,
+        s.peak_force_x_time_ns,
+        s.peak_force_y_pN,
+        s.peak_force_y_time_ns,
+        s.peak_smoothing_ns,
+        s.work_end_zJ,
+        s.broken_bonds
     );
     let c = &s.checks;
     let residual = c.residual_over_grip_work.map_or_else(String::new, |r| {
@@ -272,11 +304,16 @@ fn run_scene(scene: Option<&Path>, opts: RunOptions) -> Result<()> {
     } else {
         println!("checks FAILED: {}", c.failed.join("; "));
     }
-    println!(
-        "wrote {}/history.csv, summary.json, run.pvd ({} VTK frames)",
-        opts.out.display(),
-        s.vtk_frames
-    );
+    let files: Vec<String> = s
+        .outputs
+        .iter()
+        .filter(|f| f.as_str() != "vtk/")
+        .map(|f| match f.as_str() {
+            "run.pvd" => format!("run.pvd ({} VTK frames)", s.vtk_frames),
+            _ => f.clone(),
+        })
+        .collect();
+    println!("wrote {}/{}", opts.out.display(), files.join(", "));
     Ok(())
 }
 
@@ -385,11 +422,13 @@ fn forces(scene: &Path, out: &Path, strain: Option<(f64, f64)>) -> Result<()> {
     Ok(())
 }
 
-fn check(scene: &Path) -> Result<()> {
-    let loaded = LoadedScene::from_file(scene)?;
-    let d = report::check(&loaded)?;
-    println!("scene {} is valid", scene.display());
-    println!("{}", serde_json::to_string_pretty(&d).expect("json"));
+fn check(loaded: &LoadedScene, opts: CheckOptions) -> Result<()> {
+    let r = report::check(loaded, &opts)?;
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
+    println!("scene {} is valid", loaded.path.display());
+    println!("{}", serde_json::to_string_pretty(&r).expect("json"));
     Ok(())
 }
 

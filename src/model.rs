@@ -3,7 +3,7 @@
 //! integrator's (`integrate::stable`).
 
 use crate::effects::breakage::BreakState;
-use crate::effects::{crosslinks, Ctx, Effect, Setup};
+use crate::effects::{crosslinks, Ctx, Effect, Preflight, Setup};
 use crate::error::Result;
 use crate::loading::{self, LoadSetup};
 use crate::network::crossovers::Crossover;
@@ -13,24 +13,41 @@ use crate::scene::{check_horizon, LoadedScene};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// Quantities derived from the scene, shown by `perinet check` and in the summary.
+/// Quantities derived from the scene, shown by `perinet check` and in the summary. Every
+/// key names its unit (`dt_bound_ns`); the old unitless keys are still read (aliases), so
+/// older summaries parse.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Derived {
     /// Fibre cross-section A = π d²/4 (nm²).
+    #[serde(rename = "area_nm2", alias = "area")]
     pub area: f64,
     /// Nominal node spacing Δ (nm).
+    #[serde(rename = "spacing_nm", alias = "spacing")]
     pub spacing: f64,
     /// Node volume V = A Δ (nm³).
+    #[serde(rename = "node_volume_nm3", alias = "node_volume")]
     pub node_volume: f64,
     /// Node mass m = ρ V (ag).
+    #[serde(rename = "node_mass_ag", alias = "node_mass")]
     pub node_mass: f64,
     /// Stable time step bound (ns), Silling & Askari (2005) for this discrete system:
     /// min over nodes of sqrt(2 m_p / Σ_q k_pq), k_pq the largest tangent stiffness of each
     /// term at the reference state. None when nothing is stiff.
+    #[serde(rename = "dt_bound_ns", alias = "dt_bound")]
     pub dt_bound: Option<f64>,
     /// Time step used (ns) and number of steps.
+    #[serde(rename = "dt_ns", alias = "dt")]
     pub dt: f64,
     pub steps: u64,
+    /// Length between the grips' inner edges along x and y (nm), by which each direction's
+    /// strain is measured; None where a direction is not loaded.
+    #[serde(default)]
+    pub effective_length_x_nm: Option<f64>,
+    #[serde(default)]
+    pub effective_length_y_nm: Option<f64>,
+    /// Share of the nodes the grips hold.
+    #[serde(default)]
+    pub gripped_fraction: f64,
     pub counts: Counts,
     /// What each effect reports (micromodulus, vdW strength number, ...), merged.
     #[serde(flatten)]
@@ -308,6 +325,71 @@ impl Model {
         }
     }
 
+    /// What a user should know before running from positions `x` with total forces `f`: the
+    /// effects' pre-flights (values merged) and warnings about the network and the grips.
+    pub fn preflight(&self, x: &[Vector3<f64>], f: &[Vector3<f64>]) -> Preflight {
+        let ctx = self.ctx();
+        let mut out = Preflight::default();
+        for e in &self.effects {
+            let p = e.preflight(x, f, &ctx);
+            out.values.extend(p.values);
+            out.warnings.extend(p.warnings);
+        }
+        out.warnings.extend(self.network_warnings());
+        out
+    }
+
+    /// A nominal spacing the nodes do not have, and grips that hold most of the network.
+    fn network_warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        let net = &self.net;
+        if let Some(seg) = net.mean_segment_length() {
+            let off = net.spacing / seg - 1.0;
+            if off.abs() > 0.01 {
+                w.push(format!(
+                    "the node volumes V = A Δ use the spacing Δ = {} nm, but the fibres' mean \
+                     segment is {seg:.6} nm: each node holds {:.1} % {} material than the length \
+                     of fibre it stands for (mass per length ρ A Δ/{seg:.6} nm); the stiffness is \
+                     calibrated on the actual bonds either way",
+                    net.spacing,
+                    100.0 * off.abs(),
+                    if off < 0.0 { "less" } else { "more" }
+                ));
+            }
+        }
+        if let Some(g) = &self.load.grips {
+            let fraction = g.gripped_fraction(net.nodes());
+            let [lo, hi] = net.bounds;
+            let short: Vec<String> = (0..2)
+                .filter(|&k| g.loaded[k] && g.effective_length[k] < 0.5 * (hi[k] - lo[k]))
+                .map(|k| {
+                    format!(
+                        "{} nm of {} nm along {}",
+                        g.effective_length[k],
+                        hi[k] - lo[k],
+                        ["x", "y"][k]
+                    )
+                })
+                .collect();
+            if fraction > 0.5 || !short.is_empty() {
+                w.push(format!(
+                    "the grips hold {:.1} % of the nodes ({} of {}){}: most of the network is \
+                     moved, not stretched; a narrower `loading.grip_width` leaves more between \
+                     the grips",
+                    100.0 * fraction,
+                    g.nodes.len(),
+                    net.nodes(),
+                    if short.is_empty() {
+                        String::new()
+                    } else {
+                        format!(", and leave only {} between them", short.join(" and "))
+                    }
+                ));
+            }
+        }
+        w
+    }
+
     /// Counts and effect reports for `perinet check` and the summary, with the time step.
     pub fn derived(&self, dt_bound: Option<f64>, dt: f64, steps: u64) -> Derived {
         let t = &self.topo;
@@ -328,6 +410,8 @@ impl Model {
             effects.extend(e.report());
         }
         let (v, m) = (self.volume.first(), self.mass.first());
+        let grips = self.load.grips.as_ref();
+        let length = |k: usize| grips.filter(|g| g.loaded[k]).map(|g| g.effective_length[k]);
         Derived {
             area: self.area,
             spacing: self.net.spacing,
@@ -336,6 +420,9 @@ impl Model {
             dt_bound,
             dt,
             steps,
+            effective_length_x_nm: length(0),
+            effective_length_y_nm: length(1),
+            gripped_fraction: grips.map_or(0.0, |g| g.gripped_fraction(self.net.nodes())),
             counts,
             effects,
         }

@@ -42,10 +42,10 @@ fn check_prints_the_derived_quantities() {
     let d: Value = serde_json::from_str(json).unwrap();
     let f = |k: &str| d[k].as_f64().unwrap_or_else(|| panic!("{k} missing: {d}"));
     let area = PI * 1.2 * 1.2 / 4.0;
-    close(f("area"), area, "area π d²/4");
-    close(f("spacing"), 1.0, "spacing");
-    close(f("node_volume"), area, "V = A Δ");
-    close(f("node_mass"), 1.1 * area, "m = ρ V");
+    close(f("area_nm2"), area, "area π d²/4");
+    close(f("spacing_nm"), 1.0, "spacing");
+    close(f("node_volume_nm3"), area, "V = A Δ");
+    close(f("node_mass_ag"), 1.1 * area, "m = ρ V");
     // Calibrated c = E A / (V² Σk), m = 3.
     assert_eq!(d["micromodulus"]["m"], 3);
     close(
@@ -57,21 +57,21 @@ fn check_prints_the_derived_quantities() {
     // K = 2 (E A/6)(1 + 1/2 + 1/3) = 11 E A/18, and dt_b = √(2 m/K) = √(36 ρ Δ/(11 E)). The
     // vdW pairs here (none: one fibre) add nothing.
     close(
-        f("dt_bound"),
+        f("dt_bound_ns"),
         (36.0f64 * 1.1 / (11.0 * 1500.0)).sqrt(),
         "dt_bound",
     );
-    close(f("dt"), 0.7 * f("dt_bound"), "dt = 0.7 dt_bound");
-    assert_eq!(d["steps"].as_f64().unwrap(), (1.0 / f("dt")).ceil());
+    close(f("dt_ns"), 0.7 * f("dt_bound_ns"), "dt = 0.7 dt_bound");
+    assert_eq!(d["steps"].as_f64().unwrap(), (1.0 / f("dt_ns")).ceil());
     // Fracture energy per length ½ E A s_c² and the dimensionless vdW strength.
     close(
-        f("fracture_energy_per_length"),
+        f("fracture_energy_per_length_zJ_per_nm"),
         0.5 * 1500.0 * area * 0.09,
         "½ E A s_c²",
     );
     close(
         f("vdw_strength_number"),
-        f("vdw_adhesion_per_length") / f("fracture_energy_per_length"),
+        f("vdw_adhesion_per_length_zJ_per_nm") / f("fracture_energy_per_length_zJ_per_nm"),
         "strength number",
     );
     let c = &d["counts"];

@@ -5,7 +5,7 @@ ag, nm/ns, pN, zJ, MPa)::
 
     import perinet
     scene = perinet.load("scenes/s2_biaxial_vdw.toml")    # or perinet.loads(toml_text)
-    scene.check()["dt"]                                   # what `perinet check` prints
+    scene.check()["dt_ns"]                                # what `perinet check` prints
     result = scene.run(out="out", threads=2, progress=print)
     result.history["force_x_pN"]                          # NumPy arrays by column
     result.summary["peak_force_x_pN"]
@@ -111,8 +111,11 @@ class Scene:
         return self._native.to_dict()
 
     def check(self) -> Dict[str, Any]:
-        """The derived quantities of ``perinet check``: micromodulus, node volume and mass,
-        stable time step and the step used, counts, the dimensionless vdW strength."""
+        """The pre-flight of ``perinet check``: what follows from the scene (micromodulus
+        calibration, node volume and mass, the stable time step and the step used, the strain
+        length of each direction, counts, the dimensionless vdW strength), the state the run
+        starts from (``initial``), a few timed steps (``probe``, ``estimate``) and
+        ``warnings``. Every key names its unit (``dt_ns``, ``dt_bound_ns``)."""
         return self._native.check()
 
     def run(

@@ -79,10 +79,11 @@ impl Scene {
     }
 }
 
-/// What `perinet check` prints: the derived quantities, as JSON.
+/// What `perinet check` prints: the pre-flight report, as JSON.
 pub fn check(scene: &Scene) -> Result<String> {
-    let derived = perinet::report::check(&scene.0)?;
-    Ok(serde_json::to_string(&derived).expect("derived quantities serialise"))
+    let opts = perinet::report::CheckOptions::default();
+    let report = perinet::report::check(&scene.0, &opts)?;
+    Ok(serde_json::to_string(&report).expect("the check report serialises"))
 }
 
 /// A history row as the progress callback sees it.

@@ -83,6 +83,7 @@ def read_history(path):
 
 
 BAD = ["negative_spacing", "horizon_below_spacing", "unknown_nested_key", "toml_syntax_error",
+       "material_youngs_in_pa", "table_segment_beyond_horizon",
        "output_lammps_dump_path", "dt_above_bound", "missing_network"]
 
 
@@ -113,7 +114,11 @@ def test_check_gives_what_the_cli_prints(small):
     r = cli("check", small)
     assert r.returncode == 0, r.stderr
     want = json.loads(r.stdout[r.stdout.index("{"):])
-    assert perinet.load(small).check() == want
+    got = perinet.load(small).check()
+    # Only the timings differ from one check to the next.
+    assert got.pop("estimate").keys() == want.pop("estimate").keys()
+    assert got == want
+    assert got["dt_ns"] < got["dt_bound_ns"] and got["probe"]["steps"] == 50
 
 
 def test_scene_from_a_string_and_the_default():

@@ -331,7 +331,7 @@ impl Effect for Angles {
 
     fn report(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut m = serde_json::Map::new();
-        m.insert("bending_rigidity".into(), self.rigidity.into());
+        m.insert("bending_rigidity_pN_nm2".into(), self.rigidity.into());
         m.insert("angles".into(), self.len().into());
         m
     }

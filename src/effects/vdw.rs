@@ -486,12 +486,59 @@ impl Effect for Vdw {
     fn report(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut m = serde_json::Map::new();
         if let Some((adh, frac)) = self.numbers {
-            m.insert("vdw_adhesion_per_length".into(), adh.into());
-            m.insert("fracture_energy_per_length".into(), frac.into());
+            m.insert("vdw_adhesion_per_length_zJ_per_nm".into(), adh.into());
+            m.insert("fracture_energy_per_length_zJ_per_nm".into(), frac.into());
             m.insert("vdw_strength_number".into(), (adh / frac).into());
         }
         m.insert("vdw_pairs".into(), (self.list_len() / 2).into());
         m
+    }
+
+    /// Pairs of nodes of different fibres inside the repulsive range (closer than the
+    /// zero-force distance) and inside the capped core, those LJ acts on now and those a
+    /// crosslink bond keeps out until it breaks, the closest pair, and a warning when the
+    /// vdW energy at the start is positive (repulsion outweighs all adhesion).
+    fn preflight(&self, x: &[Vector3<f64>], _f: &[Vector3<f64>], ctx: &Ctx) -> super::Preflight {
+        let (r0, core) = (self.law.zero_force_distance(), self.law.r_core);
+        let (mut repulsive, mut in_core, mut held_core) = (0u64, 0u64, 0u64);
+        let mut closest = f64::INFINITY;
+        for i in 0..self.off.len().saturating_sub(1) {
+            for e in self.off[i] as usize..self.off[i + 1] as usize {
+                let j = self.nbr[e] as usize;
+                if j < i {
+                    continue;
+                }
+                let r = (x[j] - x[i]).norm();
+                if Self::active(self.tag[e], ctx.breaks) {
+                    repulsive += u64::from(r < r0);
+                    in_core += u64::from(r < core);
+                    closest = closest.min(r);
+                } else {
+                    held_core += u64::from(r < core);
+                }
+            }
+        }
+        let mut out = super::Preflight::default();
+        let v = &mut out.values;
+        v.insert("vdw_pairs_repulsive".into(), repulsive.into());
+        v.insert("vdw_pairs_inside_core".into(), in_core.into());
+        v.insert(
+            "vdw_pairs_inside_core_held_by_bonds".into(),
+            held_core.into(),
+        );
+        if closest.is_finite() {
+            v.insert("vdw_closest_pair_nm".into(), closest.into());
+        }
+        let energy = self.energy(x, ctx);
+        if energy > 0.0 {
+            out.warnings.push(format!(
+                "the vdW energy at the start is +{energy:.1} zJ: {repulsive} pairs of nodes of \
+                 different fibres are closer than the zero-force distance {r0:.4} nm ({in_core} \
+                 inside the capped core at {core} nm) and their repulsion outweighs all \
+                 adhesion; they push fibres apart from t = 0, the start is far from equilibrium"
+            ));
+        }
+        out
     }
 
     fn save(&self) -> EffectState {

@@ -44,16 +44,29 @@ pub struct Summary {
     /// Lowest bound met during the run (when an effect's pairs changed) and when (ns).
     pub dt_bound_lowest_ns: Option<f64>,
     pub dt_bound_lowest_time_ns: Option<f64>,
-    /// Set when the time step was above a bound met during the run.
+    /// Set when the time step was above a stable bound, at the start or during the run.
     pub warning: Option<String>,
+    /// What the pre-flight warned about at the start (the same lines `perinet check` gives
+    /// before its timed steps), also printed on stderr.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub setup_warnings: Vec<String>,
     pub simulated_ns: f64,
     pub wall_s: f64,
     pub steps_per_s: f64,
     pub ns_per_node_step: f64,
+    /// Peak forces: the largest value of the history's cut force after the centred moving
+    /// average of half-width `peak_smoothing_ns` ([`crate::measure::peak`], as the studies
+    /// take it), and when; `max_force_*` are the raw largest samples.
     pub peak_force_x_pN: f64,
     pub peak_force_x_time_ns: f64,
     pub peak_force_y_pN: f64,
     pub peak_force_y_time_ns: f64,
+    #[serde(default)]
+    pub peak_smoothing_ns: f64,
+    #[serde(default)]
+    pub max_force_x_pN: f64,
+    #[serde(default)]
+    pub max_force_y_pN: f64,
     pub final_force_x_pN: f64,
     pub final_force_y_pN: f64,
     pub work_end_zJ: f64,
@@ -65,6 +78,9 @@ pub struct Summary {
     #[serde(flatten)]
     pub counters: std::collections::BTreeMap<String, u64>,
     pub vtk_frames: usize,
+    /// The files this run wrote in its output folder (the VTK frames as `vtk/`).
+    #[serde(default)]
+    pub outputs: Vec<String>,
     /// Step of the checkpoint this run continued from, if it resumed.
     pub resumed_from_step: Option<u64>,
     pub stopped: Option<String>,
@@ -143,8 +159,13 @@ struct Writer {
 }
 
 impl Writer {
-    fn new(out: &Path, history: History) -> Result<Self> {
-        std::fs::create_dir_all(out.join("vtk")).map_err(|e| Error::io(out, e))?;
+    fn new(out: &Path, history: History, vtk: bool) -> Result<Self> {
+        let dir = if vtk {
+            out.join("vtk")
+        } else {
+            out.to_path_buf()
+        };
+        std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
         Ok(Writer {
             out: out.to_path_buf(),
             history,
@@ -265,6 +286,74 @@ fn write_dump(sim: &Simulation, w: &mut dump::DumpWriter) -> Result<()> {
     })
 }
 
+/// Removes what an earlier run left in `out` that this run would write (never anything
+/// else): its history, summary, checkpoint, last good state, LAMMPS dump, `run.pvd` and the
+/// `vtk/frame_NNNNNN.vtp` frames (and `vtk/` itself when that empties it). Otherwise the old
+/// frames of a longer run would stay beside the new `run.pvd`.
+fn clear_outputs(scene: &LoadedScene, out: &Path) -> Result<()> {
+    let mut files: Vec<PathBuf> = [
+        "history.csv",
+        "summary.json",
+        "run.pvd",
+        CHECKPOINT,
+        "last_good.vtp",
+    ]
+    .iter()
+    .map(|f| out.join(f))
+    .collect();
+    files.extend(scene.output.lammps_dump.iter().map(|d| out.join(d)));
+    let vtk = out.join("vtk");
+    if let Ok(entries) = std::fs::read_dir(&vtk) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let frame = name
+                .strip_prefix("frame_")
+                .and_then(|n| n.strip_suffix(".vtp"))
+                .is_some_and(|n| n.len() == 6 && n.bytes().all(|b| b.is_ascii_digit()));
+            if frame && e.file_type().is_ok_and(|t| t.is_file()) {
+                files.push(e.path());
+            }
+        }
+    }
+    for f in &files {
+        match std::fs::remove_file(f) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(f, e)),
+            _ => {}
+        }
+    }
+    // Only if now empty: a folder holding anything else is left as it is.
+    let _ = std::fs::remove_dir(&vtk);
+    Ok(())
+}
+
+/// The files a run wrote, as `summary.json` lists them and the CLI prints them.
+fn written(scene: &LoadedScene, writer: &Writer, out: &Path) -> Vec<String> {
+    let mut files = vec!["history.csv".to_string(), "summary.json".to_string()];
+    if !writer.frames.is_empty() {
+        files.push("run.pvd".into());
+        files.push("vtk/".into());
+    }
+    files.extend(scene.output.lammps_dump.iter().cloned());
+    for f in [CHECKPOINT, "last_good.vtp"] {
+        if out.join(f).exists() {
+            files.push(f.to_string());
+        }
+    }
+    files
+}
+
+/// The progress bar's rate: whole steps per second (indicatif's `{per_sec}` prints
+/// `1,505.1321/s`).
+pub fn rate_text(per_sec: f64) -> String {
+    if per_sec.is_finite() && per_sec >= 10.0 {
+        format!("{per_sec:.0} steps/s")
+    } else if per_sec.is_finite() {
+        format!("{per_sec:.1} steps/s")
+    } else {
+        "- steps/s".into()
+    }
+}
+
 fn progress(steps: u64, quiet: bool) -> indicatif::ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
@@ -272,9 +361,15 @@ fn progress(steps: u64, quiet: bool) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} steps  {per_sec}  ETA {eta}  {msg}",
+            "{bar:40} {pos}/{len} steps  {rate}  ETA {eta}  {msg}",
         )
-        .expect("valid template"),
+        .expect("valid template")
+        .with_key(
+            "rate",
+            |state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = w.write_str(&rate_text(state.per_sec()));
+            },
+        ),
     );
     bar
 }
@@ -349,11 +444,18 @@ fn run_in_pool(
     if let Some(b) = sim.time_step.bound.filter(|&b| dt > b) {
         eprintln!("warning: time step {dt} ns is above the stable bound {b} ns (allow_unstable_dt = true)");
     }
+    let setup_warnings = sim.model.preflight(&sim.state.x, &sim.state.f).warnings;
+    for w in &setup_warnings {
+        eprintln!("warning: {w}");
+    }
     let schedule = Schedule::new(scene, dt, steps);
     let digest =
         checkpoint::digest(&serde_json::to_string(&scene.scene).expect("scene serialises"));
     let saved = saved_state(scene, opts, digest)?;
-    let mut writer = Writer::new(&opts.out, History::new(sim.columns()))?;
+    if saved.is_none() {
+        clear_outputs(scene, &opts.out)?;
+    }
+    let mut writer = Writer::new(&opts.out, History::new(sim.columns()), scene.output.vtk)?;
     writer.dump = open_dump(scene, &opts.out, saved.as_ref().map(|c| c.step))?;
     let started = Instant::now();
     let resumed_from_step = saved.as_ref().map(|c| c.step);
@@ -383,7 +485,9 @@ fn run_in_pool(
     writer.flush_history()?;
     // A stop at the last step is a finished run.
     let halt = halt.filter(|h| matches!(h, Halt::NonFinite(_)) || sim.state.step < steps);
-    let summary = summarise(scene, &sim, &writer, wall, resumed_from_step, halt.as_ref());
+    let mut summary = summarise(scene, &sim, &writer, wall, resumed_from_step, halt.as_ref());
+    summary.setup_warnings = setup_warnings;
+    summary.outputs = written(scene, &writer, &opts.out);
     if let Some(w) = &summary.warning {
         eprintln!("warning: {w}");
     }
@@ -454,6 +558,50 @@ fn step_loop(
     Ok(halt)
 }
 
+/// The warning of a run whose step was above a stable bound: from the start (an explicit
+/// `run.dt` over the bound, run because `allow_unstable_dt`), or from when an effect's
+/// interacting pairs changed and the bound fell below the step (vdW contact forming), with
+/// the setting that would have avoided it.
+fn step_warning(scene: &LoadedScene, sim: &Simulation) -> Option<String> {
+    let dt = sim.dt;
+    let at_start = sim.time_step.bound.filter(|&b| dt > b);
+    let later = sim.bound_seen.filter(|&(b, _)| dt > b);
+    let lowest = match (sim.time_step.bound, sim.bound_seen) {
+        (Some(r), Some((b, _))) => r.min(b),
+        (Some(r), None) => r,
+        (None, Some((b, _))) => b,
+        (None, None) => f64::INFINITY,
+    };
+    let fell = |b: f64, t: f64| {
+        format!(
+            "the bound fell to {b} ns at t = {t} ns when an effect's interacting pairs changed \
+             (vdW contact forming during the run)"
+        )
+    };
+    if let Some(r) = at_start {
+        let then = later
+            .filter(|&(b, _)| b < r)
+            .map_or(String::new(), |(b, t)| format!(", and {}", fell(b, t)));
+        return Some(format!(
+            "the time step {dt} ns (`run.dt`) was above the stable bound {r} ns from the start \
+             (t = 0){then}; it ran only because `run.allow_unstable_dt = true`: lower `run.dt` \
+             to at most {lowest} ns"
+        ));
+    }
+    let (b, t) = later?;
+    let advice = match scene.run.dt {
+        Some(_) => format!("lower `run.dt` to at most {b} ns"),
+        None => format!(
+            "lower `run.dt_fraction` to at most {:.4}",
+            scene.run.dt_fraction * b / dt
+        ),
+    };
+    Some(format!(
+        "the time step {dt} ns was above the stable bound {b} ns met during the run: {}; {advice}",
+        fell(b, t)
+    ))
+}
+
 /// The summary of a run that has ended (finished or stopped by `failure`).
 fn summarise(
     scene: &LoadedScene,
@@ -464,26 +612,15 @@ fn summarise(
     halt: Option<&Halt>,
 ) -> Summary {
     let dt = sim.dt;
-    let warning = sim.bound_seen.filter(|&(b, _)| dt > b).map(|(b, t)| {
-        format!(
-            "the time step {dt} ns was above the stable bound {b} ns met at t = {t} ns, when contact formed during the run had stiffened the network; lower run.dt_fraction"
-        )
-    });
+    let warning = step_warning(scene, sim);
     let h = &writer.history;
     let last = h.rows.last().expect("row at t = 0");
-    let raw_peak = |get: fn(&crate::measure::HistoryRow) -> f64| {
-        h.rows
-            .iter()
-            .fold((f64::NEG_INFINITY, 0.0), |(best, t), r| {
-                if get(r) > best {
-                    (get(r), r.time_ns)
-                } else {
-                    (best, t)
-                }
-            })
-    };
-    let (px, tx) = raw_peak(|r| r.force_x_pN);
-    let (py, ty) = raw_peak(|r| r.force_y_pN);
+    let t = h.time();
+    let fx = h.series(|r| r.force_x_pN);
+    let fy = h.series(|r| r.force_y_pN);
+    let (px, tx) = crate::measure::peak(&t, &fx);
+    let (py, ty) = crate::measure::peak(&t, &fy);
+    let max = |f: &[f64]| f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let done = sim.state.step;
     let (broken, broken_xl) = last.broken.unwrap_or((0, 0));
     let counters = h
@@ -507,6 +644,7 @@ fn summarise(
         dt_bound_lowest_ns: sim.bound_seen.map(|b| b.0),
         dt_bound_lowest_time_ns: sim.bound_seen.map(|b| b.1),
         warning,
+        setup_warnings: Vec::new(),
         simulated_ns: sim.state.t,
         wall_s: wall,
         steps_per_s: done as f64 / wall,
@@ -515,6 +653,9 @@ fn summarise(
         peak_force_x_time_ns: tx,
         peak_force_y_pN: py,
         peak_force_y_time_ns: ty,
+        peak_smoothing_ns: crate::measure::PEAK_SMOOTHING_NS,
+        max_force_x_pN: max(&fx),
+        max_force_y_pN: max(&fy),
         final_force_x_pN: last.force_x_pN,
         final_force_y_pN: last.force_y_pN,
         work_end_zJ: last.work_zJ,
@@ -524,6 +665,7 @@ fn summarise(
         broken_crosslinks: broken_xl as usize,
         counters,
         vtk_frames: writer.frames.len(),
+        outputs: Vec::new(),
         resumed_from_step,
         stopped: halt.map(|h| match h {
             Halt::NonFinite(nf) => format!(

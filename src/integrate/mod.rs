@@ -186,6 +186,7 @@ impl Simulation {
     pub fn columns(&self) -> Columns {
         let e = &self.model.effects;
         Columns {
+            strain_y: self.model.load.grips.as_ref().is_some_and(|g| g.loaded[1]),
             parts: e.iter().map(|e| e.name().to_string()).collect(),
             energies: e.iter().map(|e| e.energy_column().to_string()).collect(),
             breakage: self.model.breaks.is_some(),
@@ -210,6 +211,11 @@ impl Simulation {
             step: self.state.step,
             time_ns: self.state.t,
             strain: self.strain(),
+            strain_y: m
+                .load
+                .grips
+                .as_ref()
+                .and_then(|g| g.strain_in(1, self.state.t)),
             force_x_pN: n[0],
             force_y_pN: n[1],
             parts_x_pN: self.cut.parts.iter().map(|p| p[0].x).collect(),

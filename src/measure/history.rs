@@ -8,6 +8,9 @@ use std::path::Path;
 /// The columns besides the core ones, as the model's effects give them.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Columns {
+    /// `strain_y` after `strain`, when y is loaded (biaxial runs).
+    #[serde(default)]
+    pub strain_y: bool,
     /// Cut-force parts, one per effect: `force_x_PART_pN` and `force_y_PART_pN`.
     pub parts: Vec<String>,
     /// Energy columns, one per effect, e.g. `elastic_zJ`.
@@ -24,7 +27,10 @@ pub struct Columns {
 pub struct HistoryRow {
     pub step: u64,
     pub time_ns: f64,
+    /// Strain along x: 2 v0 t over the length between the x grips.
     pub strain: f64,
+    /// Strain along y: 2 v0 t over the length between the y grips (biaxial runs).
+    pub strain_y: Option<f64>,
     pub force_x_pN: f64,
     pub force_y_pN: f64,
     /// Cut-force parts across x = 0 (x-components) and y = 0 (y-components), per effect.
@@ -50,6 +56,8 @@ pub struct History {
 }
 
 const CORE_START: [&str; 5] = ["step", "time_ns", "strain", "force_x_pN", "force_y_pN"];
+/// Written after `strain` when y is loaded.
+const STRAIN_Y: &str = "strain_y";
 const CORE_MID: [&str; 3] = ["work_zJ", "grip_work_zJ", "kinetic_zJ"];
 const CORE_END: [&str; 2] = ["released_zJ", "energy_residual_zJ"];
 const BROKEN: [&str; 2] = ["broken_bonds", "broken_crosslinks"];
@@ -58,6 +66,9 @@ impl Columns {
     /// Every column name in file order.
     pub fn names(&self) -> Vec<String> {
         let mut h: Vec<String> = CORE_START.iter().map(|s| s.to_string()).collect();
+        if self.strain_y {
+            h.insert(3, STRAIN_Y.to_string());
+        }
         for axis in ["x", "y"] {
             h.extend(self.parts.iter().map(|p| format!("force_{axis}_{p}_pN")));
         }
@@ -79,15 +90,23 @@ impl Columns {
             line: 1,
             message: what,
         };
-        let mut k = CORE_START.len();
-        if names.len() < k || names[..k] != CORE_START {
+        let mut c = Columns {
+            strain_y: names.get(3) == Some(&STRAIN_Y),
+            ..Columns::default()
+        };
+        let mut core: Vec<&str> = names.iter().take(CORE_START.len() + 1).copied().collect();
+        if c.strain_y {
+            core.remove(3);
+        }
+        let mut k = CORE_START.len() + usize::from(c.strain_y);
+        if names.len() < k || core[..CORE_START.len()] != CORE_START {
             return Err(bad(format!(
-                "the header starts `{}`; expected `{}`",
+                "the header starts `{}`; expected `{}` (with `{STRAIN_Y}` after `strain` in \
+                 biaxial runs)",
                 header,
                 CORE_START.join(",")
             )));
         }
-        let mut c = Columns::default();
         while let Some(p) = names[k]
             .strip_prefix("force_x_")
             .and_then(|s| s.strip_suffix("_pN"))
@@ -137,11 +156,11 @@ impl HistoryRow {
     pub fn csv(&self) -> String {
         use std::fmt::Write as _;
         let mut s = String::with_capacity(256);
-        let _ = write!(
-            s,
-            "{},{:?},{:?},{:?},{:?}",
-            self.step, self.time_ns, self.strain, self.force_x_pN, self.force_y_pN
-        );
+        let _ = write!(s, "{},{:?},{:?}", self.step, self.time_ns, self.strain);
+        if let Some(e) = self.strain_y {
+            let _ = write!(s, ",{e:?}");
+        }
+        let _ = write!(s, ",{:?},{:?}", self.force_x_pN, self.force_y_pN);
         for v in self.parts_x_pN.iter().chain(&self.parts_y_pN) {
             let _ = write!(s, ",{v:?}");
         }
@@ -192,7 +211,9 @@ impl HistoryRow {
             }
         };
         let step = u(f()?)?;
-        let (time_ns, strain, force_x_pN, force_y_pN) = (f()?, f()?, f()?, f()?);
+        let (time_ns, strain) = (f()?, f()?);
+        let strain_y = if c.strain_y { Some(f()?) } else { None };
+        let (force_x_pN, force_y_pN) = (f()?, f()?);
         let parts_x_pN = c.parts.iter().map(|_| f()).collect::<Result<_>>()?;
         let parts_y_pN = c.parts.iter().map(|_| f()).collect::<Result<_>>()?;
         let (work_zJ, grip_work_zJ, kinetic_zJ) = (f()?, f()?, f()?);
@@ -212,6 +233,7 @@ impl HistoryRow {
             step,
             time_ns,
             strain,
+            strain_y,
             force_x_pN,
             force_y_pN,
             parts_x_pN,
@@ -331,6 +353,7 @@ mod tests {
 
     fn sample() -> History {
         let columns = Columns {
+            strain_y: true,
             parts: vec!["bond".into(), "vdw".into()],
             energies: vec!["elastic_zJ".into(), "vdw_zJ".into()],
             breakage: true,
@@ -340,6 +363,7 @@ mod tests {
             step: 3,
             time_ns: 0.1 + 0.2,
             strain: 1.0 / 3.0,
+            strain_y: Some(0.25),
             force_x_pN: -2.5e-300,
             force_y_pN: 7.0,
             parts_x_pN: vec![1.0, 2.0],
@@ -363,7 +387,7 @@ mod tests {
     fn header_is_the_classic_layout() {
         assert_eq!(
             sample().header(),
-            "step,time_ns,strain,force_x_pN,force_y_pN,force_x_bond_pN,force_x_vdw_pN,force_y_bond_pN,force_y_vdw_pN,work_zJ,grip_work_zJ,kinetic_zJ,elastic_zJ,vdw_zJ,released_zJ,energy_residual_zJ,broken_bonds,broken_crosslinks,vdw_pairs,neighbour_rebuilds"
+            "step,time_ns,strain,strain_y,force_x_pN,force_y_pN,force_x_bond_pN,force_x_vdw_pN,force_y_bond_pN,force_y_vdw_pN,work_zJ,grip_work_zJ,kinetic_zJ,elastic_zJ,vdw_zJ,released_zJ,energy_residual_zJ,broken_bonds,broken_crosslinks,vdw_pairs,neighbour_rebuilds"
         );
     }
 
@@ -383,6 +407,7 @@ mod tests {
             r.parts_y_pN.truncate(1);
             r.energies_zJ.truncate(1);
             r.broken = None;
+            r.strain_y = None;
             r.counters.clear();
         }
         assert_eq!(

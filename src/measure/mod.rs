@@ -144,13 +144,24 @@ pub fn smooth(y: &[f64], half: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Half-width (samples) of the smoothing behind "peak force": ±0.5 ns at 0.1 ns rows.
+/// Half-width (ns) of the centred moving average behind "peak force" (the raw samples carry
+/// elastic-wave ringing): ±0.5 ns, a 1 ns window.
+pub const PEAK_SMOOTHING_NS: f64 = 0.5;
+
+/// Half-width (samples) of that average at the studies' 0.1 ns rows.
 pub const SMOOTH_HALF: usize = 5;
 
-/// Peak force: the largest value of a force history after a ±[`SMOOTH_HALF`]-sample moving
-/// average (the raw samples carry elastic-wave ringing), with its time.
+/// Peak force: the largest value of a force history after a centred moving average of
+/// half-width [`PEAK_SMOOTHING_NS`], with its time. The half-width in samples is
+/// `round(0.5 ns / Δt)` with Δt the spacing of the first two samples (history rows are evenly
+/// spaced but for the last one): [`SMOOTH_HALF`] at 0.1 ns rows. The summary of every run and
+/// every study take the peak this way.
 pub fn peak(t: &[f64], f: &[f64]) -> (f64, f64) {
-    let s = smooth(f, SMOOTH_HALF);
+    let half = match t {
+        [a, b, ..] if b > a => (PEAK_SMOOTHING_NS / (b - a)).round() as usize,
+        _ => 0,
+    };
+    let s = smooth(f, half);
     s.iter()
         .zip(t)
         .fold((f64::NEG_INFINITY, 0.0), |(b, tb), (&v, &tt)| {
@@ -221,6 +232,16 @@ mod tests {
         assert!(
             (p - 96.5).abs() < 1e-12 && (at - 9.9).abs() < 1e-12,
             "{p} at {at}"
+        );
+        // The same signal at 0.05 ns rows (each sample twice): the window is still ±0.5 ns,
+        // now ±10 samples, so the peak is the mean of the last 11 samples,
+        // (94 + 2 (95 + 96 + 97 + 98 + 99))/11.
+        let t2: Vec<f64> = (0..200).map(|k| k as f64 * 0.05).collect();
+        let f2: Vec<f64> = (0..200).map(|k| f[k / 2]).collect();
+        let (p2, at2) = peak(&t2, &f2);
+        assert!(
+            (p2 - 1064.0 / 11.0).abs() < 1e-12 && (at2 - 9.95).abs() < 1e-12,
+            "{p2} at {at2}"
         );
     }
 }

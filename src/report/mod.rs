@@ -2,23 +2,18 @@
 //! a library function returning what it measured; `cli.rs` only formats them.
 
 mod bench;
+mod check;
 
 pub use bench::{bench, BenchReport, EffectTiming};
+pub use check::{check, CheckOptions, CheckReport, Estimate, Initial, Probe};
 
 use crate::error::Result;
 use crate::integrate::{stable, Simulation};
-use crate::model::{self, Derived, Model};
+use crate::model::{self, Model};
 use crate::network::Network;
 use crate::scene::LoadedScene;
 use nalgebra::Vector3;
 use serde::Serialize;
-
-/// `perinet check`: the scene is valid and this is what follows from it.
-pub fn check(scene: &LoadedScene) -> Result<Derived> {
-    let model = Model::build(scene)?;
-    let step = stable::choose(scene, &model)?;
-    Ok(model.derived(step.bound, step.dt, step.steps))
-}
 
 /// `perinet forces`: per-node forces, energies and cut-plane forces at a uniform strain.
 #[derive(Debug, Clone, Serialize)]
