@@ -428,7 +428,7 @@ const CASES: &[Case] = &[
         file: "output_lammps_dump_reserved",
         fragments: &[
             "field `output.lammps_dump` = \"history.csv\"",
-            "other than history.csv, summary.json, run.pvd, checkpoint.bin, last_good.vtp, vtk",
+            "other than history.csv, summary.json, run.pvd, checkpoint.bin, last_good.vtp, relax.csv, vtk",
         ],
         names_scene: true,
     },

@@ -291,3 +291,16 @@ fn a_node_without_bonds_and_a_spacing_the_nodes_do_not_have_are_named() {
         serde_json::from_slice(&std::fs::read(dir.path().join("o/summary.json")).unwrap()).unwrap();
     assert_eq!(s["setup_warnings"].as_array().unwrap().len(), 2);
 }
+
+#[test]
+fn a_scene_that_relaxes_first_says_what_the_start_describes() {
+    let text = format!("{}[relax]\nmax_steps = 200\n", small(1.0, 1.0));
+    let (d, stderr) = check(&text, &["--probe-steps", "0"]);
+    let w = warnings(&d);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("relaxes (`[relax]`, at most 200 steps) before loading"),
+        "{w:?}"
+    );
+    assert!(stderr.contains("describe the network before relaxation"), "{stderr}");
+}

@@ -290,7 +290,8 @@ fn write_dump(sim: &Simulation, w: &mut dump::DumpWriter) -> Result<()> {
 }
 
 /// Removes what an earlier run left in `out` that this run would write (never anything
-/// else): its history, summary, checkpoint, last good state, LAMMPS dump, `run.pvd` and the
+/// else): its history, summary, checkpoint, last good state, relaxation history, LAMMPS
+/// dump, `run.pvd` and the
 /// `vtk/frame_NNNNNN.vtp` frames (and `vtk/` itself when that empties it). Otherwise the old
 /// frames of a longer run would stay beside the new `run.pvd`.
 fn clear_outputs(scene: &LoadedScene, out: &Path) -> Result<()> {
@@ -300,6 +301,7 @@ fn clear_outputs(scene: &LoadedScene, out: &Path) -> Result<()> {
         "run.pvd",
         CHECKPOINT,
         "last_good.vtp",
+        "relax.csv",
     ]
     .iter()
     .map(|f| out.join(f))
@@ -337,7 +339,7 @@ fn written(scene: &LoadedScene, writer: &Writer, out: &Path) -> Vec<String> {
         files.push("vtk/".into());
     }
     files.extend(scene.output.lammps_dump.iter().cloned());
-    for f in [CHECKPOINT, "last_good.vtp"] {
+    for f in ["relax.csv", CHECKPOINT, "last_good.vtp"] {
         if out.join(f).exists() {
             files.push(f.to_string());
         }

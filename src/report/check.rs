@@ -95,6 +95,14 @@ pub fn check(scene: &LoadedScene, opts: &CheckOptions) -> Result<CheckReport> {
     let pre = sim.model.preflight(&x, &sim.state.f);
     let mut warnings = pre.warnings;
     let initial = initial(&sim, pre.values);
+    if let Some(r) = &scene.relax {
+        warnings.push(format!(
+            "the scene relaxes (`[relax]`, at most {} steps) before loading: `initial`, the \
+             probe and the warnings about the start describe the network before relaxation, \
+             and the estimate leaves the relaxation out",
+            r.max_steps
+        ));
+    }
     let (probe, estimate) = if opts.probe_steps > 0 {
         let (p, e, w) = run_probe(scene, &mut sim, opts.probe_steps);
         warnings.extend(w);

@@ -60,12 +60,13 @@ fn validate_output(c: &Checker, o: &Output, duration: f64) -> Result<()> {
 }
 
 /// Files and folders a run writes into its output folder besides the dump.
-const RUN_FILES: [&str; 6] = [
+const RUN_FILES: [&str; 7] = [
     "history.csv",
     "summary.json",
     "run.pvd",
     "checkpoint.bin",
     "last_good.vtp",
+    "relax.csv",
     "vtk",
 ];
 
