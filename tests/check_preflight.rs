@@ -302,5 +302,8 @@ fn a_scene_that_relaxes_first_says_what_the_start_describes() {
         w[0].contains("relaxes (`[relax]`, at most 200 steps) before loading"),
         "{w:?}"
     );
-    assert!(stderr.contains("describe the network before relaxation"), "{stderr}");
+    assert!(
+        stderr.contains("describe the network before relaxation"),
+        "{stderr}"
+    );
 }
