@@ -267,3 +267,36 @@ fn bending_enters_the_stable_step() {
         "a step above the bending-aware bound stayed stable"
     );
 }
+
+/// The energy balance holds with bending and breakage: angles removed by a broken bond book
+/// the energy they held (case (g) of the validation: bonds break and take their angles).
+#[test]
+fn energy_balance_with_bending_and_breakage() {
+    let residual = |fraction: f64| -> (f64, u64) {
+        let text = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("validation/cases/g_bending_breakage.toml"),
+        )
+        .unwrap()
+        .replace("[run]", &format!("[run]\ndt_fraction = {fraction}"));
+        let mut sim = simulation(&text);
+        sim.sample();
+        for _ in 0..sim.time_step.steps {
+            sim.step().unwrap();
+        }
+        let r = sim.sample();
+        (
+            r.energy_residual_zJ.abs() / r.grip_work_zJ,
+            r.broken.unwrap().0,
+        )
+    };
+    // Each time step breaks a different set of bonds (58 to 70 here), so the residuals of
+    // different steps are not one convergent sequence; what matters is that every one stays
+    // far below the 1 % an unbooked removal leaves (observed 1.0 %).
+    for fraction in [0.7, 0.35, 0.175] {
+        let (r, broken) = residual(fraction);
+        eprintln!("bending + breakage: residual / grip work {r:.3e} at dt_fraction {fraction}; {broken} bonds broken");
+        assert!(broken > 20);
+        assert!(r < 2e-3, "dt_fraction {fraction}: {r:e}");
+    }
+}

@@ -38,7 +38,8 @@ fn exported_scene_rebuilds_the_same_model() {
             "{case}: node masses (from the file's Masses)"
         );
         // What the import does not use is named by `check` (the exported velocities here).
-        let notes = perinet::report::check(&back).unwrap().notes;
+        let probe = perinet::report::CheckOptions { probe_steps: 0 };
+        let notes = perinet::report::check(&back, &probe).unwrap().derived.notes;
         assert!(
             notes.iter().any(|n| n.contains("`Velocities`")),
             "{case}: {notes:?}"
@@ -154,6 +155,27 @@ fn binned_types_are_within_tolerance_and_read_back() {
     assert!(
         err.contains("--bin-tolerance") && err.contains("(0, 0.5)"),
         "{err}"
+    );
+}
+
+/// A vdW rule a deck cannot carry is replaced by the nearest one it can, with a warning:
+/// S2 has vdW with crosslinks and breakage, and `fix bond/break` switches LJ on at a break,
+/// not once the pair has separated. Its contact branch is exported (bond tables), not dropped.
+#[test]
+fn the_lj_rule_for_broken_crosslinks_becomes_exclude_while_bonded() {
+    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/s2_biaxial_vdw.toml");
+    let ls = LoadedScene::from_file(&src).unwrap();
+    assert!(ls.scene.effects.contact.is_some());
+    let (ok, warnings) = lammps::compatible_scene(&ls);
+    assert!(ok.scene.effects.contact.is_some());
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains("became \"exclude_while_bonded\""),
+        "{warnings:?}"
+    );
+    assert_eq!(
+        ok.scene.effects.vdw.as_ref().unwrap().bonded_pairs,
+        perinet::scene::BondedPairs::ExcludeWhileBonded
     );
 }
 

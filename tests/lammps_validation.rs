@@ -1328,9 +1328,11 @@ fn file_bonds_case(report: &mut Report, work: &Path) {
         print \"vdw_zJ $(evdwl:%.17g)\" append energies.txt screen no\n";
     std::fs::write(dir.join("in.foreign"), deck).unwrap();
     run_lmp(&dir, "in.foreign", 1);
+    // The deck's `pair_style lj/cut` leaves the energy unshifted (LAMMPS's default), so the
+    // scene says `shift = false` (perinet's default shifts it to zero at the cut-off).
     let scene = "version = 1\ntitle = \"validation l: a foreign bead-spring data file\"\n\
         [network.lammps]\npath = \"net.data\"\nbonds = \"file\"\n\
-        [effects.bonds]\n[effects.vdw]\nepsilon = 2.0\nsigma = 1.0\ncutoff = 2.5\ncore_radius = 0.0\n\
+        [effects.bonds]\n[effects.vdw]\nepsilon = 2.0\nsigma = 1.0\ncutoff = 2.5\ncore_radius = 0.0\nshift = false\n\
         [loading]\nmode = \"none\"\n";
     std::fs::write(dir.join("scene.toml"), scene).unwrap();
     let ls = LoadedScene::from_file(&dir.join("scene.toml")).unwrap();

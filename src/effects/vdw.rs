@@ -16,7 +16,6 @@ use super::interchange::{LammpsPart, LammpsSettings};
 use super::lj::LjLaw;
 use super::{Ctx, Effect, EffectSection, EffectState, Sections, Setup, MIN_LEN};
 use crate::error::{Checker, Result};
-use crate::neighbours::PointIndex;
 use crate::network::topology::{BondKind, Topology};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -31,6 +30,10 @@ pub enum BondedPairs {
     /// No LJ between nodes joined by a crosslink bond while the bond holds; LJ acts once it
     /// breaks (what LAMMPS `special_bonds lj 0` with `fix bond/break` does).
     ExcludeWhileBonded,
+    /// As `exclude_while_bonded`, but after the bond breaks LJ stays off until the pair has
+    /// first separated to the LJ zero-force distance: a pair the generator left overlapping
+    /// gets no kick from the repulsive core when its crosslink breaks; from then on LJ acts.
+    ExcludeUntilSeparated,
     /// No LJ between nodes that were ever joined by a crosslink bond.
     ExcludeAlways,
     /// LJ between every pair of nodes of different fibres, bonded or not (the paper's words).
@@ -63,8 +66,9 @@ pub struct VdwSection {
     /// Below this distance (nm) the LJ force is held at its value there (0 = raw LJ).
     #[serde(default = "d_core")]
     pub core_radius: f64,
-    /// Shift the energy to zero at the cut-off.
-    #[serde(default)]
+    /// Shift the energy to zero at the cut-off (forces are unchanged; without the shift a
+    /// pair crossing the cut-off changes the energy by w(cutoff) V², which no force did).
+    #[serde(default = "d_true")]
     pub shift: bool,
     #[serde(default = "d_bonded_pairs")]
     pub bonded_pairs: BondedPairs,
@@ -92,8 +96,11 @@ fn d_skin() -> f64 {
 fn d_core() -> f64 {
     1.0
 }
+fn d_true() -> bool {
+    true
+}
 fn d_bonded_pairs() -> BondedPairs {
-    BondedPairs::ExcludeWhileBonded
+    BondedPairs::ExcludeUntilSeparated
 }
 
 impl Default for VdwSection {
@@ -186,6 +193,17 @@ impl EffectSection for VdwSection {
         Ok(())
     }
 
+    /// `fix bond/break` turns LJ on for a crosslinked pair as soon as its bond breaks.
+    fn make_lammps_compatible(&mut self) -> Option<String> {
+        (self.bonded_pairs == BondedPairs::ExcludeUntilSeparated).then(|| {
+            self.bonded_pairs = BondedPairs::ExcludeWhileBonded;
+            "effects.vdw.bonded_pairs = \"exclude_until_separated\" became \"exclude_while_bonded\": \
+             fix bond/break turns LJ on for a pair as soon as its bond breaks; the export and its \
+             scene.toml do that"
+                .into()
+        })
+    }
+
     fn build(&self, setup: &Setup) -> Result<Option<Box<dyn Effect>>> {
         let ctx = &setup.ctx;
         let volume = ctx
@@ -195,6 +213,13 @@ impl EffectSection for VdwSection {
             .unwrap_or(setup.material.area() * ctx.net.spacing);
         let mut v = Vdw::new(self.law(volume), self.skin, self.bonded_pairs, &ctx.net.x0);
         v.section = self.clone();
+        if self.bonded_pairs == BondedPairs::ExcludeUntilSeparated {
+            v.separated = vec![false; ctx.topo.len()];
+        }
+        let v0 = ctx.volume.first().copied().unwrap_or(0.0);
+        if ctx.volume.iter().all(|&v| v == v0) {
+            v.vv = Some(v0 * v0);
+        }
         // The dimensionless strength: adhesion energy per length of two straight touching
         // fibres over the fracture energy per length ½ E A s_c².
         let mat = setup.material;
@@ -216,6 +241,44 @@ impl EffectSection for VdwSection {
 /// No bond tags this pair.
 const UNTAGGED: u32 = u32::MAX;
 
+/// Each node's crosslink bonds (partner, bond), CSR: the pairs the bonded-pair rule applies
+/// to, found without scanning every bond of a node.
+#[derive(Debug, Clone, Default)]
+struct Crosslinked {
+    off: Vec<u32>,
+    list: Vec<(u32, u32)>,
+}
+
+impl Crosslinked {
+    fn of(topo: &Topology, nodes: usize) -> Self {
+        let mut off = vec![0u32; nodes + 1];
+        let mut list = Vec::new();
+        for p in 0..nodes.min(topo.nodes()) {
+            for b in topo.incident(p) {
+                if topo.kind[b] == BondKind::Crosslink {
+                    let (i, j) = topo.pairs[b];
+                    let q = if i as usize == p { j } else { i };
+                    list.push((q, b as u32));
+                }
+            }
+            off[p + 1] = list.len() as u32;
+        }
+        for p in topo.nodes()..nodes {
+            off[p + 1] = list.len() as u32;
+        }
+        Crosslinked { off, list }
+    }
+
+    /// The crosslink bond joining i and j, if any.
+    #[inline]
+    fn bond(&self, i: usize, j: u32) -> Option<u32> {
+        self.list[self.off[i] as usize..self.off[i + 1] as usize]
+            .iter()
+            .find(|e| e.0 == j)
+            .map(|e| e.1)
+    }
+}
+
 pub struct Vdw {
     pub law: LjLaw,
     pub skin: f64,
@@ -224,12 +287,22 @@ pub struct Vdw {
     section: VdwSection,
     /// Side of each node of the cut planes x = 0 and y = 0 (by reference position).
     side: Vec<[bool; 2]>,
+    /// The list, CSR: the pairs that always act (`off`, `nbr`), and those tagged with the
+    /// crosslink bond that decides whether they act (`toff`, `tnbr`, `ttag`). Kept apart so
+    /// that the kernel's main loop has no branch.
     off: Vec<u32>,
     nbr: Vec<u32>,
-    tag: Vec<u32>,
+    toff: Vec<u32>,
+    tnbr: Vec<u32>,
+    ttag: Vec<u32>,
     x_build: Vec<Vector3<f64>>,
-    /// Tagged pairs are present (the kernel must look at bond state).
-    any_tag: bool,
+    /// V_p V_q when every node has the same volume (the kernel then reads no volumes).
+    vv: Option<f64>,
+    crosslinked: Crosslinked,
+    /// With `exclude_until_separated`: per bond, whether its broken pair has separated (LJ
+    /// on), and the broken crosslinks still waiting to.
+    separated: Vec<bool>,
+    pending: Vec<u32>,
     /// Pairs (i on the negative side, j on the positive side, tag) across x = 0 and y = 0.
     cross: [Vec<(u32, u32, u32)>; 2],
     pub rebuilds: u64,
@@ -250,9 +323,14 @@ impl Vdw {
             side: x0.iter().map(|p| [p.x < 0.0, p.y < 0.0]).collect(),
             off: Vec::new(),
             nbr: Vec::new(),
-            tag: Vec::new(),
+            toff: Vec::new(),
+            tnbr: Vec::new(),
+            ttag: Vec::new(),
             x_build: Vec::new(),
-            any_tag: false,
+            vv: None,
+            crosslinked: Crosslinked::default(),
+            separated: Vec::new(),
+            pending: Vec::new(),
             cross: [Vec::new(), Vec::new()],
             rebuilds: 0,
             switched_on: 0.0,
@@ -265,21 +343,37 @@ impl Vdw {
         &self.section
     }
 
-    /// Number of (ordered) pairs in the list.
-    pub fn list_len(&self) -> usize {
-        self.nbr.len()
+    /// With `exclude_until_separated`: whether crosslink bond `b` has broken and its pair has
+    /// separated since, so that LJ acts between its nodes (false under any other rule).
+    pub fn separated(&self, b: usize) -> bool {
+        self.separated.get(b).copied().unwrap_or(false)
     }
 
-    /// The neighbour list as unordered pairs i < j (for tests and export).
+    /// Number of (ordered) pairs in the list.
+    pub fn list_len(&self) -> usize {
+        self.nbr.len() + self.tnbr.len()
+    }
+
+    /// Node i's listed partners j with their tags (untagged first).
+    fn row(&self, i: usize) -> impl Iterator<Item = (usize, u32)> + '_ {
+        let plain = self.nbr[self.off[i] as usize..self.off[i + 1] as usize]
+            .iter()
+            .map(|&j| (j as usize, UNTAGGED));
+        let tagged = (self.toff[i] as usize..self.toff[i + 1] as usize)
+            .map(|e| (self.tnbr[e] as usize, self.ttag[e]));
+        plain.chain(tagged)
+    }
+
+    /// The neighbour list as unordered pairs i < j, sorted (for tests and export).
     pub fn pairs(&self) -> Vec<(u32, u32)> {
-        let mut out = Vec::new();
-        for i in 0..self.off.len().saturating_sub(1) {
-            for e in self.off[i] as usize..self.off[i + 1] as usize {
-                if self.nbr[e] as usize > i {
-                    out.push((i as u32, self.nbr[e]));
-                }
-            }
-        }
+        let mut out: Vec<(u32, u32)> = (0..self.off.len().saturating_sub(1))
+            .flat_map(|i| {
+                self.row(i)
+                    .filter(move |&(j, _)| j > i)
+                    .map(move |(j, _)| (i as u32, j as u32))
+            })
+            .collect();
+        out.sort_unstable();
         out
     }
 
@@ -292,13 +386,23 @@ impl Vdw {
             return true;
         }
         let (d1, d2) = x
-            .par_iter()
-            .with_min_len(MIN_LEN)
-            .zip(self.x_build.par_iter())
-            .fold(
-                || (0.0, 0.0),
-                |t, (a, b)| top_two(t, ((a - b).norm_squared(), 0.0)),
-            )
+            .par_chunks(4096)
+            .zip(self.x_build.par_chunks(4096))
+            .map(|(a, b)| {
+                let (mut d1, mut d2) = (0.0f64, 0.0f64);
+                for (p, q) in a.iter().zip(b) {
+                    let d = (p - q).norm_squared();
+                    if d > d2 {
+                        if d > d1 {
+                            d2 = d1;
+                            d1 = d;
+                        } else {
+                            d2 = d;
+                        }
+                    }
+                }
+                (d1, d2)
+            })
             .reduce(|| (0.0, 0.0), top_two);
         d1.sqrt() + d2.sqrt() > self.skin
     }
@@ -307,50 +411,106 @@ impl Vdw {
     /// cutoff + skin, with the scene's rule for crosslinked pairs.
     pub fn rebuild(&mut self, x: &[Vector3<f64>], fibre: &[u32], topo: &Topology, tags: bool) {
         let reach = self.law.cutoff + self.skin;
-        let lists = candidate_lists(x, fibre, reach, |i, j| {
-            let bond = topo
-                .between(i, j as usize)
-                .filter(|&b| topo.kind[b] == BondKind::Crosslink);
-            match (bond, self.rule) {
+        if self.crosslinked.off.len() != x.len() + 1 {
+            self.crosslinked = Crosslinked::of(topo, x.len());
+        }
+        let xl = &self.crosslinked;
+        let rule = self.rule;
+        let rows = crate::neighbours::cells::pairs_within(x, fibre, reach, |i, j| {
+            match (xl.bond(i, j), rule) {
                 (None, _) | (Some(_), BondedPairs::Include) => Some(UNTAGGED),
                 (Some(_), BondedPairs::ExcludeAlways) => None,
-                (Some(b), BondedPairs::ExcludeWhileBonded) => tags.then_some(b as u32),
+                (Some(b), BondedPairs::ExcludeWhileBonded | BondedPairs::ExcludeUntilSeparated) => {
+                    tags.then_some(b)
+                }
             }
         });
-        self.off.clear();
-        self.nbr.clear();
-        self.tag.clear();
-        self.off.push(0);
-        for l in &lists {
-            for &(j, t) in l {
-                self.nbr.push(j);
-                self.tag.push(t);
-            }
-            self.off.push(self.nbr.len() as u32);
-        }
-        self.any_tag = self.tag.iter().any(|&t| t != UNTAGGED);
-        for (plane, cross) in self.cross.iter_mut().enumerate() {
-            cross.clear();
-            for i in 0..x.len() {
-                if !self.side[i][plane] {
-                    continue;
-                }
-                for e in self.off[i] as usize..self.off[i + 1] as usize {
-                    let j = self.nbr[e];
-                    if !self.side[j as usize][plane] {
-                        cross.push((i as u32, j, self.tag[e]));
+        self.split(rows);
+        let cross = [0, 1].map(|plane| {
+            let mut c = Vec::new();
+            for i in (0..x.len()).filter(|&i| self.side[i][plane]) {
+                for (j, tag) in self.row(i) {
+                    if !self.side[j][plane] {
+                        c.push((i as u32, j as u32, tag));
                     }
                 }
             }
-        }
+            c
+        });
+        self.cross = cross;
         self.x_build.clear();
         self.x_build.extend_from_slice(x);
         self.rebuilds += 1;
     }
 
+    /// Whether a listed pair with this tag acts.
+    /// Stores a freshly built list, the tagged entries apart.
+    fn split(&mut self, rows: crate::neighbours::cells::Rows) {
+        let n = rows.off.len().saturating_sub(1);
+        for v in [
+            &mut self.off,
+            &mut self.nbr,
+            &mut self.toff,
+            &mut self.tnbr,
+            &mut self.ttag,
+        ] {
+            v.clear();
+        }
+        self.off.push(0);
+        self.toff.push(0);
+        for i in 0..n {
+            for e in rows.off[i] as usize..rows.off[i + 1] as usize {
+                if rows.tag[e] == UNTAGGED {
+                    self.nbr.push(rows.nbr[e]);
+                } else {
+                    self.tnbr.push(rows.nbr[e]);
+                    self.ttag.push(rows.tag[e]);
+                }
+            }
+            self.off.push(self.nbr.len() as u32);
+            self.toff.push(self.tnbr.len() as u32);
+        }
+    }
+
     #[inline(always)]
-    fn active(tag: u32, broken: Option<&BreakState>) -> bool {
-        tag == UNTAGGED || broken.is_some_and(|state| state.is_broken(tag as usize))
+    fn active(&self, tag: u32, broken: Option<&BreakState>) -> bool {
+        tag == UNTAGGED
+            || match self.rule {
+                BondedPairs::ExcludeUntilSeparated => self.separated[tag as usize],
+                _ => broken.is_some_and(|state| state.is_broken(tag as usize)),
+            }
+    }
+
+    /// LJ energy of the pair of bond b over the step in which its force switched on: at the
+    /// step's midpoint (see `Motion::midway`), else where it is.
+    fn pair_energy_over_step(&self, x: &[Vector3<f64>], ctx: &Ctx, b: u32) -> f64 {
+        let (i, j) = ctx.topo.pairs[b as usize];
+        let (i, j) = (i as usize, j as usize);
+        let r = match &ctx.motion {
+            Some(m) => (m.midway(x, j) - m.midway(x, i)).norm(),
+            None => (x[j] - x[i]).norm(),
+        };
+        self.law.energy(r) * ctx.volume[i] * ctx.volume[j]
+    }
+
+    /// Switches LJ on for the broken crosslinks whose pairs have reached the zero-force
+    /// distance (where the force is zero: no kick), booking the energy they bring.
+    fn switch_separated(&mut self, x: &[Vector3<f64>], ctx: &Ctx) {
+        let r0 = self.law.zero_force_distance();
+        let mut k = 0;
+        while k < self.pending.len() {
+            let b = self.pending[k];
+            let (i, j) = ctx.topo.pairs[b as usize];
+            let (i, j) = (i as usize, j as usize);
+            let r = (x[j] - x[i]).norm();
+            if r >= r0 {
+                self.separated[b as usize] = true;
+                self.switched_on -= self.law.energy(r) * ctx.volume[i] * ctx.volume[j];
+                self.pending.swap_remove(k);
+            } else {
+                k += 1;
+            }
+        }
     }
 
     /// Force on i from j (pN).
@@ -365,79 +525,45 @@ impl Vdw {
         d * (self.law.de_dr_over_r(r2) * volume[i] * volume[j])
     }
 
-    fn add_forces_impl<const TAGGED: bool>(
-        &self,
-        x: &[Vector3<f64>],
-        ctx: &Ctx,
-        forces: &mut [Vector3<f64>],
-    ) {
+    /// Every node sums its own pairs (a full list): no scatter, the same bits for any number
+    /// of threads. The pairs that always act come first, in a loop without branches when
+    /// every node has the same volume.
+    fn add_forces_impl(&self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]) {
+        let law = &self.law;
         forces
             .par_iter_mut()
             .with_min_len(MIN_LEN)
             .enumerate()
             .for_each(|(i, fi)| {
+                let xi = x[i];
+                let plain = &self.nbr[self.off[i] as usize..self.off[i + 1] as usize];
                 let mut acc = Vector3::zeros();
-                for e in self.off[i] as usize..self.off[i + 1] as usize {
-                    if TAGGED && !Self::active(self.tag[e], ctx.breaks) {
-                        continue;
+                match self.vv {
+                    Some(vv) => {
+                        let mut s = Vector3::zeros();
+                        for &j in plain {
+                            let d = x[j as usize] - xi;
+                            let r2 = d.norm_squared();
+                            // Coincident nodes push nowhere (as in `pair_force`).
+                            let g = if r2 > 0.0 { law.de_dr_over_r(r2) } else { 0.0 };
+                            s += d * g;
+                        }
+                        acc += s * vv;
                     }
-                    acc += self.pair_force(x, ctx.volume, i, self.nbr[e] as usize);
+                    None => {
+                        for &j in plain {
+                            acc += self.pair_force(x, ctx.volume, i, j as usize);
+                        }
+                    }
+                }
+                for e in self.toff[i] as usize..self.toff[i + 1] as usize {
+                    if self.active(self.ttag[e], ctx.breaks) {
+                        acc += self.pair_force(x, ctx.volume, i, self.tnbr[e] as usize);
+                    }
                 }
                 *fi += acc;
             });
     }
-}
-
-/// For every node i, the nodes j of other fibres within `reach` at positions `x`, each with
-/// the tag `keep(i, j)` gives it (None drops the pair), in increasing j.
-///
-/// One kd-tree query per run of GROUP consecutive nodes (a fibre is a chain, so they sit
-/// close together): a ball around the run's centre that covers every node's ball, then the
-/// exact test per node. Far fewer tree walks for the same exact list.
-fn candidate_lists(
-    x: &[Vector3<f64>],
-    fibre: &[u32],
-    reach: f64,
-    keep: impl Fn(usize, u32) -> Option<u32> + Sync,
-) -> Vec<Vec<(u32, u32)>> {
-    const GROUP: usize = 8;
-    let index = PointIndex::new_for_radius(x, reach);
-    let mut groups = Vec::with_capacity(x.len() / GROUP + 1);
-    let mut start = 0;
-    for i in 1..=x.len() {
-        if i == x.len() || i - start == GROUP || fibre[i] != fibre[start] {
-            groups.push(start..i);
-            start = i;
-        }
-    }
-    let r2 = reach * reach;
-    groups
-        .into_par_iter()
-        .with_min_len(32)
-        .flat_map_iter(|nodes| {
-            let centre = nodes.clone().fold(Vector3::zeros(), |c, i| c + x[i]) / nodes.len() as f64;
-            let spread = nodes
-                .clone()
-                .map(|i| (x[i] - centre).norm())
-                .fold(0.0, f64::max);
-            let mut candidates = Vec::new();
-            index.within(x, &centre, reach + spread, &mut candidates);
-            let keep = &keep;
-            nodes
-                .map(move |i| {
-                    candidates
-                        .iter()
-                        .copied()
-                        .filter(|&j| {
-                            fibre[j as usize] != fibre[i]
-                                && (x[j as usize] - x[i]).norm_squared() <= r2
-                        })
-                        .filter_map(|j| keep(i, j).map(|t| (j, t)))
-                        .collect::<Vec<_>>()
-                })
-                .collect::<Vec<_>>()
-        })
-        .collect()
 }
 
 impl Effect for Vdw {
@@ -463,30 +589,34 @@ impl Effect for Vdw {
     }
 
     fn add_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]) {
-        if self.any_tag {
-            self.add_forces_impl::<true>(x, ctx, forces)
-        } else {
-            self.add_forces_impl::<false>(x, ctx, forces)
-        }
+        self.add_forces_impl(x, ctx, forces)
     }
 
-    /// A crosslink that broke under `exclude_while_bonded` hands its node pair to the LJ law:
-    /// the pair's LJ energy appears at that moment (large and positive if the nodes sit in the
-    /// capped core), so it is booked against the energy the break released.
+    /// A crosslink that broke hands its node pair to the LJ law: at once under
+    /// `exclude_while_bonded` (the pair's LJ energy appears at that moment, large and positive
+    /// if the nodes sit in the capped core), or once the pair has separated to the zero-force
+    /// distance under `exclude_until_separated`. Either way the energy the pair brings is
+    /// booked against the energy the break released.
     fn after_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx) {
         let Some(state) = ctx.breaks else { return };
-        if self.rule != BondedPairs::ExcludeWhileBonded {
-            return;
-        }
-        for b in state.fresh() {
-            let b = b as usize;
-            if ctx.topo.kind[b] != BondKind::Crosslink {
-                continue;
+        match self.rule {
+            BondedPairs::ExcludeWhileBonded => {
+                for b in state.fresh() {
+                    if ctx.topo.kind[b as usize] == BondKind::Crosslink {
+                        self.switched_on -= self.pair_energy_over_step(x, ctx, b);
+                    }
+                }
             }
-            let (i, j) = ctx.topo.pairs[b];
-            let (i, j) = (i as usize, j as usize);
-            let r = (x[j] - x[i]).norm();
-            self.switched_on -= self.law.energy(r) * ctx.volume[i] * ctx.volume[j];
+            BondedPairs::ExcludeUntilSeparated => {
+                let fresh = state.fresh();
+                self.pending.extend(
+                    fresh
+                        .iter()
+                        .filter(|&&b| ctx.topo.kind[b as usize] == BondKind::Crosslink),
+                );
+                self.switch_separated(x, ctx);
+            }
+            _ => {}
         }
     }
 
@@ -496,9 +626,9 @@ impl Effect for Vdw {
             .with_min_len(MIN_LEN)
             .enumerate()
             .for_each(|(i, ki)| {
-                *ki += (self.off[i] as usize..self.off[i + 1] as usize)
-                    .map(|e| {
-                        let j = self.nbr[e] as usize;
+                *ki += self
+                    .row(i)
+                    .map(|(j, _)| {
                         self.law.curvature((x[j] - x[i]).norm()).max(0.0)
                             * ctx.volume[i]
                             * ctx.volume[j]
@@ -510,11 +640,10 @@ impl Effect for Vdw {
     fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64 {
         0.5 * super::det_sum(x.len(), |i| {
             let mut e = 0.0;
-            for k in self.off[i] as usize..self.off[i + 1] as usize {
-                if !Self::active(self.tag[k], ctx.breaks) {
+            for (j, tag) in self.row(i) {
+                if !self.active(tag, ctx.breaks) {
                     continue;
                 }
-                let j = self.nbr[k] as usize;
                 e += self.law.energy((x[j] - x[i]).norm()) * ctx.volume[i] * ctx.volume[j];
             }
             e
@@ -528,7 +657,7 @@ impl Effect for Vdw {
     fn cut_force(&self, x: &[Vector3<f64>], ctx: &Ctx, plane: usize) -> Vector3<f64> {
         let mut f = Vector3::zeros();
         for &(i, j, t) in &self.cross[plane] {
-            if Self::active(t, ctx.breaks) {
+            if self.active(t, ctx.breaks) {
                 f += self.pair_force(x, ctx.volume, i as usize, j as usize);
             }
         }
@@ -546,12 +675,58 @@ impl Effect for Vdw {
     fn report(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut m = serde_json::Map::new();
         if let Some((adh, frac)) = self.numbers {
-            m.insert("vdw_adhesion_per_length".into(), adh.into());
-            m.insert("fracture_energy_per_length".into(), frac.into());
+            m.insert("vdw_adhesion_per_length_zJ_per_nm".into(), adh.into());
+            m.insert("fracture_energy_per_length_zJ_per_nm".into(), frac.into());
             m.insert("vdw_strength_number".into(), (adh / frac).into());
         }
         m.insert("vdw_pairs".into(), (self.list_len() / 2).into());
         m
+    }
+
+    /// Pairs of nodes of different fibres inside the repulsive range (closer than the
+    /// zero-force distance) and inside the capped core, those LJ acts on now and those a
+    /// crosslink bond keeps out until it breaks, the closest pair, and a warning when the
+    /// vdW energy at the start is positive (repulsion outweighs all adhesion).
+    fn preflight(&self, x: &[Vector3<f64>], _f: &[Vector3<f64>], ctx: &Ctx) -> super::Preflight {
+        let (r0, core) = (self.law.zero_force_distance(), self.law.r_core);
+        let (mut repulsive, mut in_core, mut held_core) = (0u64, 0u64, 0u64);
+        let mut closest = f64::INFINITY;
+        for i in 0..self.off.len().saturating_sub(1) {
+            for (j, tag) in self.row(i) {
+                if j < i {
+                    continue;
+                }
+                let r = (x[j] - x[i]).norm();
+                if self.active(tag, ctx.breaks) {
+                    repulsive += u64::from(r < r0);
+                    in_core += u64::from(r < core);
+                    closest = closest.min(r);
+                } else {
+                    held_core += u64::from(r < core);
+                }
+            }
+        }
+        let mut out = super::Preflight::default();
+        let v = &mut out.values;
+        v.insert("vdw_pairs_repulsive".into(), repulsive.into());
+        v.insert("vdw_pairs_inside_core".into(), in_core.into());
+        v.insert(
+            "vdw_pairs_inside_core_held_by_bonds".into(),
+            held_core.into(),
+        );
+        if closest.is_finite() {
+            v.insert("vdw_closest_pair_nm".into(), closest.into());
+        }
+        let energy = self.energy(x, ctx);
+        if energy > 0.0 {
+            out.warnings.push(format!(
+                "the vdW energy at the start is +{energy:.1} zJ: {repulsive} pairs of nodes of \
+                 different fibres are closer than the zero-force distance {r0:.4} nm ({in_core} \
+                 inside the capped core at {core} nm) and their repulsion outweighs all \
+                 adhesion; they push fibres apart from t = 0, the start is far from equilibrium"
+            ));
+        }
+        out
     }
 
     fn save(&self) -> EffectState {
@@ -563,7 +738,17 @@ impl Effect for Vdw {
                 ),
                 ("switched_on".into(), vec![self.switched_on]),
             ],
-            counts: vec![("rebuilds".into(), vec![self.rebuilds])],
+            counts: vec![
+                ("rebuilds".into(), vec![self.rebuilds]),
+                (
+                    "separated".into(),
+                    self.separated.iter().map(|&s| s as u64).collect(),
+                ),
+                (
+                    "pending".into(),
+                    self.pending.iter().map(|&b| b as u64).collect(),
+                ),
+            ],
         }
     }
 
@@ -592,6 +777,18 @@ impl Effect for Vdw {
             .float("switched_on")
             .and_then(|c| c.first().copied())
             .ok_or_else(bad)?;
+        self.separated = state
+            .count("separated")
+            .ok_or_else(bad)?
+            .iter()
+            .map(|&s| s != 0)
+            .collect();
+        self.pending = state
+            .count("pending")
+            .ok_or_else(bad)?
+            .iter()
+            .map(|&b| b as u32)
+            .collect();
         Ok(())
     }
 
@@ -600,9 +797,9 @@ impl Effect for Vdw {
     }
 
     fn blames(&self, x: &[Vector3<f64>], ctx: &Ctx, p: usize) -> bool {
-        (self.off[p] as usize..self.off[p + 1] as usize).any(|e| {
+        self.row(p).any(|(j, _)| {
             !self
-                .pair_force(x, ctx.volume, p, self.nbr[e] as usize)
+                .pair_force(x, ctx.volume, p, j)
                 .iter()
                 .all(|c| c.is_finite())
         })

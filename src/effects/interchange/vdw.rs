@@ -16,8 +16,9 @@ use nalgebra::Vector3;
 pub type Pair = (u32, u32, f64);
 
 /// Pairs of nodes of different fibres that LJ acts on closer than `r` at positions `x`: not
-/// joined by an intact crosslink bond (by any crosslink bond with `exclude_always`), or any
-/// with `include`.
+/// joined by an intact crosslink bond (by any crosslink bond with `exclude_always`, by one
+/// whose broken pair has not yet separated with `exclude_until_separated`), or any with
+/// `include`.
 pub fn lj_pairs_within(v: &Vdw, ctx: &Ctx, x: &[Vector3<f64>], r: f64) -> Vec<Pair> {
     let topo = ctx.topo;
     let fibre = &ctx.net.fibre;
@@ -25,6 +26,7 @@ pub fn lj_pairs_within(v: &Vdw, ctx: &Ctx, x: &[Vector3<f64>], r: f64) -> Vec<Pa
         BondedPairs::Include => false,
         BondedPairs::ExcludeAlways => true,
         BondedPairs::ExcludeWhileBonded => !ctx.breaks.is_some_and(|s| s.is_broken(b)),
+        BondedPairs::ExcludeUntilSeparated => !v.separated(b),
     };
     crate::neighbours::pairs_within(x, r)
         .into_iter()
