@@ -3,7 +3,7 @@
 //! integrator's (`integrate::stable`).
 
 use crate::effects::breakage::BreakState;
-use crate::effects::{crosslinks, Ctx, Effect, Motion, Setup};
+use crate::effects::{crosslinks, Ctx, Effect, Motion, Preflight, Setup};
 use crate::error::Result;
 use crate::loading::{self, LoadSetup};
 use crate::network::crossovers::Crossover;
@@ -13,28 +13,48 @@ use crate::scene::{check_horizon, LoadedScene};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// Quantities derived from the scene, shown by `perinet check` and in the summary.
+/// Quantities derived from the scene, shown by `perinet check` and in the summary. Every
+/// key names its unit (`dt_bound_ns`); the old unitless keys are still read (aliases), so
+/// older summaries parse.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Derived {
     /// Fibre cross-section A = π d²/4 (nm²).
+    #[serde(rename = "area_nm2", alias = "area")]
     pub area: f64,
     /// Nominal node spacing Δ (nm).
+    #[serde(rename = "spacing_nm", alias = "spacing")]
     pub spacing: f64,
     /// Node volume V = A Δ (nm³).
+    #[serde(rename = "node_volume_nm3", alias = "node_volume")]
     pub node_volume: f64,
     /// Node mass m = ρ V (ag).
+    #[serde(rename = "node_mass_ag", alias = "node_mass")]
     pub node_mass: f64,
     /// Stable time step bound (ns), Silling & Askari (2005) for this discrete system:
     /// min over nodes of sqrt(2 m_p / Σ_q k_pq), k_pq the largest tangent stiffness of each
     /// term at the reference state. None when nothing is stiff.
+    #[serde(rename = "dt_bound_ns", alias = "dt_bound")]
     pub dt_bound: Option<f64>,
     /// Time step used (ns) and number of steps.
+    #[serde(rename = "dt_ns", alias = "dt")]
     pub dt: f64,
     pub steps: u64,
+    /// Length between the grips' inner edges along x and y (nm), by which each direction's
+    /// strain is measured; None where a direction is not loaded.
+    #[serde(default)]
+    pub effective_length_x_nm: Option<f64>,
+    #[serde(default)]
+    pub effective_length_y_nm: Option<f64>,
+    /// Share of the nodes the grips hold.
+    #[serde(default)]
+    pub gripped_fraction: f64,
     pub counts: Counts,
     /// What each effect reports (micromodulus, vdW strength number, ...), merged.
     #[serde(flatten)]
     pub effects: serde_json::Map<String, serde_json::Value>,
+    /// What the network source did not use or changed (`Network::notes`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 impl Derived {
@@ -88,7 +108,35 @@ pub fn build_network(scene: &LoadedScene) -> Result<Network> {
     let s = &scene.scene;
     let net = s
         .network
-        .build(s.seed, &scene.path, &|rel: &str| scene.resolve(rel))?;
+        .build(s.seed, &scene.path, s.material.horizon, &|rel: &str| {
+            scene.resolve(rel)
+        })?;
+    // A spacing the file's coordinates give (no `spacing` in the scene) is guarded too:
+    // coordinates in metres give segments of 1e-9 nm.
+    if !s.allow_implausible
+        && s.network
+            .validate(&crate::error::Checker { path: &scene.path })?
+            .is_none()
+    {
+        let field = format!("{}.spacing", crate::scene::network_field(&s.network));
+        let c = crate::error::Checker { path: &scene.path };
+        crate::material::LENGTH
+            .check(&c, &field, net.spacing)
+            .map_err(|e| match e {
+                crate::Error::Invalid {
+                    path,
+                    field,
+                    value,
+                    allowed,
+                } => crate::Error::Invalid {
+                    path,
+                    field,
+                    value: format!("absent, so the nodes' mean segment {value} nm"),
+                    allowed: format!("{allowed} (or the coordinates are not in nm)"),
+                },
+                e => e,
+            })?;
+    }
     check_horizon(&scene.path, s.material.horizon, net.spacing)?;
     Ok(net)
 }
@@ -106,8 +154,17 @@ pub fn find_crossovers(scene: &LoadedScene, net: &Network) -> Vec<Crossover> {
 }
 
 /// Bond table of a network under the scene: fibre bonds with `[effects.bonds]`, and the
-/// crosslink bonds of the bonded crossovers with `[effects.crosslinks]`.
-pub fn build_topology(scene: &LoadedScene, net: &Network) -> Topology {
+/// crosslink bonds of the bonded crossovers with `[effects.crosslinks]`; or the bonds the
+/// network source gives (`network::lammps_data`, `bonds = "file"`).
+pub fn build_topology(scene: &LoadedScene, net: &Network) -> Result<Topology> {
+    if let Some(given) = &net.given_bonds {
+        return crate::network::lammps_data::given_topology(scene, net, given);
+    }
+    Ok(horizon_topology(scene, net))
+}
+
+/// Bond table by the horizon and crosslink rules.
+fn horizon_topology(scene: &LoadedScene, net: &Network) -> Topology {
     let s = &scene.scene;
     let h = s.material.horizon;
     let found = s
@@ -147,14 +204,18 @@ impl Model {
         let v = area * net.spacing;
         let n = net.nodes();
         let volume = vec![v; n];
-        let mass = vec![s.material.density * v; n];
-        let topo = build_topology(scene, &net);
+        let mass = net
+            .mass
+            .clone()
+            .unwrap_or_else(|| vec![s.material.density * v; n]);
+        let topo = build_topology(scene, &net)?;
         let breaks = s
             .effects
             .breakage
             .as_ref()
             .filter(|_| s.effects.bonds.is_some())
             .map(|b| BreakState::new(&topo, b));
+        loading::check(&net, &s.loading, &scene.path)?;
         let load = loading::setup(&net, &s.loading);
         let mut model = Model {
             net,
@@ -316,6 +377,82 @@ impl Model {
         }
     }
 
+    /// What a user should know before running from positions `x` with total forces `f`: the
+    /// effects' pre-flights (values merged) and warnings about the network and the grips.
+    pub fn preflight(&self, x: &[Vector3<f64>], f: &[Vector3<f64>]) -> Preflight {
+        let ctx = self.ctx();
+        let mut out = Preflight::default();
+        for e in &self.effects {
+            let p = e.preflight(x, f, &ctx);
+            out.values.extend(p.values);
+            out.warnings.extend(p.warnings);
+        }
+        out.warnings.extend(self.network_warnings());
+        out
+    }
+
+    /// A nominal spacing the nodes do not have, and grips that hold most of the network.
+    fn network_warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        let net = &self.net;
+        if let Some(seg) = net.mean_segment_length() {
+            let off = net.spacing / seg - 1.0;
+            if off.abs() > 0.01 {
+                // A data file may give the masses (`Masses`) and the bonds' spring constants
+                // (`bonds = "file"`); then Δ does not enter them.
+                let mass = if net.mass.is_some() {
+                    "the masses are the file's `Masses`".to_string()
+                } else {
+                    format!("mass per length ρ A Δ/{seg:.6} nm")
+                };
+                let stiffness = if self.topo.spring.is_some() {
+                    "the bonds' spring constants are the file's"
+                } else {
+                    "the stiffness is calibrated on the actual bonds"
+                };
+                w.push(format!(
+                    "the node volumes V = A Δ use the spacing Δ = {} nm, but the fibres' mean \
+                     segment is {seg:.6} nm: each node holds {:.1} % {} material than the length \
+                     of fibre it stands for ({mass}); {stiffness} either way",
+                    net.spacing,
+                    100.0 * off.abs(),
+                    if off < 0.0 { "less" } else { "more" }
+                ));
+            }
+        }
+        if let Some(g) = &self.load.grips {
+            let fraction = g.gripped_fraction(net.nodes());
+            let [lo, hi] = net.bounds;
+            let short: Vec<String> = (0..2)
+                .filter(|&k| g.loaded[k] && g.effective_length[k] < 0.5 * (hi[k] - lo[k]))
+                .map(|k| {
+                    format!(
+                        "{} nm of {} nm along {}",
+                        g.effective_length[k],
+                        hi[k] - lo[k],
+                        ["x", "y"][k]
+                    )
+                })
+                .collect();
+            if fraction > 0.5 || !short.is_empty() {
+                w.push(format!(
+                    "the grips hold {:.1} % of the nodes ({} of {}){}: most of the network is \
+                     moved, not stretched; a narrower `loading.grip_width` leaves more between \
+                     the grips",
+                    100.0 * fraction,
+                    g.nodes.len(),
+                    net.nodes(),
+                    if short.is_empty() {
+                        String::new()
+                    } else {
+                        format!(", and leave only {} between them", short.join(" and "))
+                    }
+                ));
+            }
+        }
+        w
+    }
+
     /// Counts and effect reports for `perinet check` and the summary, with the time step.
     pub fn derived(&self, dt_bound: Option<f64>, dt: f64, steps: u64) -> Derived {
         let t = &self.topo;
@@ -336,6 +473,8 @@ impl Model {
             effects.extend(e.report());
         }
         let (v, m) = (self.volume.first(), self.mass.first());
+        let grips = self.load.grips.as_ref();
+        let length = |k: usize| grips.filter(|g| g.loaded[k]).map(|g| g.effective_length[k]);
         Derived {
             area: self.area,
             spacing: self.net.spacing,
@@ -344,8 +483,12 @@ impl Model {
             dt_bound,
             dt,
             steps,
+            effective_length_x_nm: length(0),
+            effective_length_y_nm: length(1),
+            gripped_fraction: grips.map_or(0.0, |g| g.gripped_fraction(self.net.nodes())),
             counts,
             effects,
+            notes: self.net.notes.clone(),
         }
     }
 }

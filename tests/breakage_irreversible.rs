@@ -21,7 +21,12 @@ fn setup() -> (perinet::model::Model, f64) {
         &[([0.0; 3], [6.0, 0.0, 0.0], 0.0)],
         "[effects.bonds]\n[effects.breakage]\ncritical_strain = 0.30\n[effects.contact]\nstrain = -0.10\nstiffness = 10.0\n",
     ));
-    let c = m.get::<Bonds>().unwrap().micromodulus().c;
+    let c = m
+        .get::<Bonds>()
+        .unwrap()
+        .micromodulus()
+        .expect("horizon bonds are calibrated")
+        .c;
     let v = m.volume[0];
     (m, c * v * v)
 }

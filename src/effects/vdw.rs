@@ -72,6 +72,13 @@ pub struct VdwSection {
     pub shift: bool,
     #[serde(default = "d_bonded_pairs")]
     pub bonded_pairs: BondedPairs,
+    /// LAMMPS's own terms instead of α, β, a: pair energy `4 ε ((σ/r)¹² − (σ/r)⁶)` per node
+    /// pair (zJ), whatever the node volumes (`strength` still multiplies it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub epsilon: Option<f64>,
+    /// σ (nm) of the LAMMPS form; given together with `epsilon`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma: Option<f64>,
 }
 
 fn d_one() -> f64 {
@@ -103,17 +110,59 @@ impl Default for VdwSection {
 }
 
 impl VdwSection {
-    /// The pair law of this section.
-    pub fn law(&self) -> LjLaw {
+    /// The pair law of this section per unit volume squared, for nodes of volume `volume`
+    /// (which only matters when the law is given as ε, σ per pair: α = β = 4ε/V², a = σ).
+    pub fn law(&self, volume: f64) -> LjLaw {
+        let (alpha, beta, a) = match (self.epsilon, self.sigma) {
+            (Some(eps), Some(sigma)) => {
+                let per_v2 = 4.0 * eps / (volume * volume);
+                (per_v2, per_v2, sigma)
+            }
+            _ => (self.alpha, self.beta, self.a),
+        };
         LjLaw::new(
-            self.alpha,
-            self.beta,
-            self.a,
+            alpha,
+            beta,
+            a,
             self.strength,
             self.cutoff,
             self.core_radius,
             self.shift,
         )
+    }
+
+    /// The zero-force distance of the section's law (nm).
+    fn zero_force_distance(&self) -> f64 {
+        match self.sigma {
+            Some(sigma) if self.epsilon.is_some() => sigma * 2f64.powf(1.0 / 6.0),
+            _ => self.a * (self.alpha / self.beta).powf(1.0 / 6.0) * 2f64.powf(1.0 / 6.0),
+        }
+    }
+
+    /// ε, σ given: both, positive, and not together with α, β, a.
+    fn validate_lammps_terms(&self, c: &Checker) -> Result<()> {
+        match (self.epsilon, self.sigma) {
+            (None, None) => return Ok(()),
+            (Some(eps), Some(sigma)) => {
+                c.positive("effects.vdw.epsilon", eps)?;
+                c.positive("effects.vdw.sigma", sigma)?;
+            }
+            (Some(_), None) => {
+                return Err(c.fail("effects.vdw.sigma", "absent", "given together with epsilon"))
+            }
+            (None, Some(_)) => {
+                return Err(c.fail("effects.vdw.epsilon", "absent", "given together with sigma"))
+            }
+        }
+        let d = VdwSection::default();
+        if (self.alpha, self.beta, self.a) != (d.alpha, d.beta, d.a) {
+            return Err(c.fail(
+                "effects.vdw.epsilon",
+                "given with alpha, beta or a",
+                "either alpha, beta, a (per unit volume squared) or epsilon, sigma (per pair), not both",
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -125,7 +174,8 @@ impl EffectSection for VdwSection {
         c.positive("effects.vdw.strength", self.strength)?;
         c.positive("effects.vdw.cutoff", self.cutoff)?;
         c.non_negative("effects.vdw.skin", self.skin)?;
-        let r0 = self.a * (self.alpha / self.beta).powf(1.0 / 6.0) * 2f64.powf(1.0 / 6.0);
+        self.validate_lammps_terms(c)?;
+        let r0 = self.zero_force_distance();
         if !(self.core_radius.is_finite() && self.core_radius >= 0.0 && self.core_radius < r0) {
             return Err(c.fail(
                 "effects.vdw.core_radius",
@@ -156,7 +206,12 @@ impl EffectSection for VdwSection {
 
     fn build(&self, setup: &Setup) -> Result<Option<Box<dyn Effect>>> {
         let ctx = &setup.ctx;
-        let mut v = Vdw::new(self.law(), self.skin, self.bonded_pairs, &ctx.net.x0);
+        let volume = ctx
+            .volume
+            .first()
+            .copied()
+            .unwrap_or(setup.material.area() * ctx.net.spacing);
+        let mut v = Vdw::new(self.law(volume), self.skin, self.bonded_pairs, &ctx.net.x0);
         v.section = self.clone();
         if self.bonded_pairs == BondedPairs::ExcludeUntilSeparated {
             v.separated = vec![false; ctx.topo.len()];
@@ -281,6 +336,17 @@ impl Vdw {
             switched_on: 0.0,
             numbers: None,
         }
+    }
+
+    /// The scene section this effect was built from.
+    pub fn section(&self) -> &VdwSection {
+        &self.section
+    }
+
+    /// With `exclude_until_separated`: whether crosslink bond `b` has broken and its pair has
+    /// separated since, so that LJ acts between its nodes (false under any other rule).
+    pub fn separated(&self, b: usize) -> bool {
+        self.separated.get(b).copied().unwrap_or(false)
     }
 
     /// Number of (ordered) pairs in the list.
@@ -637,12 +703,58 @@ impl Effect for Vdw {
     fn report(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut m = serde_json::Map::new();
         if let Some((adh, frac)) = self.numbers {
-            m.insert("vdw_adhesion_per_length".into(), adh.into());
-            m.insert("fracture_energy_per_length".into(), frac.into());
+            m.insert("vdw_adhesion_per_length_zJ_per_nm".into(), adh.into());
+            m.insert("fracture_energy_per_length_zJ_per_nm".into(), frac.into());
             m.insert("vdw_strength_number".into(), (adh / frac).into());
         }
         m.insert("vdw_pairs".into(), (self.list_len() / 2).into());
         m
+    }
+
+    /// Pairs of nodes of different fibres inside the repulsive range (closer than the
+    /// zero-force distance) and inside the capped core, those LJ acts on now and those a
+    /// crosslink bond keeps out until it breaks, the closest pair, and a warning when the
+    /// vdW energy at the start is positive (repulsion outweighs all adhesion).
+    fn preflight(&self, x: &[Vector3<f64>], _f: &[Vector3<f64>], ctx: &Ctx) -> super::Preflight {
+        let (r0, core) = (self.law.zero_force_distance(), self.law.r_core);
+        let (mut repulsive, mut in_core, mut held_core) = (0u64, 0u64, 0u64);
+        let mut closest = f64::INFINITY;
+        for i in 0..self.off.len().saturating_sub(1) {
+            for (j, tag) in self.row(i) {
+                if j < i {
+                    continue;
+                }
+                let r = (x[j] - x[i]).norm();
+                if self.active(tag, ctx.breaks) {
+                    repulsive += u64::from(r < r0);
+                    in_core += u64::from(r < core);
+                    closest = closest.min(r);
+                } else {
+                    held_core += u64::from(r < core);
+                }
+            }
+        }
+        let mut out = super::Preflight::default();
+        let v = &mut out.values;
+        v.insert("vdw_pairs_repulsive".into(), repulsive.into());
+        v.insert("vdw_pairs_inside_core".into(), in_core.into());
+        v.insert(
+            "vdw_pairs_inside_core_held_by_bonds".into(),
+            held_core.into(),
+        );
+        if closest.is_finite() {
+            v.insert("vdw_closest_pair_nm".into(), closest.into());
+        }
+        let energy = self.energy(x, ctx);
+        if energy > 0.0 {
+            out.warnings.push(format!(
+                "the vdW energy at the start is +{energy:.1} zJ: {repulsive} pairs of nodes of \
+                 different fibres are closer than the zero-force distance {r0:.4} nm ({in_core} \
+                 inside the capped core at {core} nm) and their repulsion outweighs all \
+                 adhesion; they push fibres apart from t = 0, the start is far from equilibrium"
+            ));
+        }
+        out
     }
 
     fn save(&self) -> EffectState {
@@ -721,67 +833,9 @@ impl Effect for Vdw {
         })
     }
 
-    fn lammps(&self, _ctx: &Ctx, settings: &LammpsSettings) -> Result<LammpsPart> {
-        Ok(lammps_part(self, settings))
+    fn lammps(&self, ctx: &Ctx, settings: &LammpsSettings) -> Result<LammpsPart> {
+        super::interchange::vdw::lammps_part(self, ctx, settings)
     }
-}
-
-/// vdW in LAMMPS: `pair_style lj/cut` with σ = a (α/β)^{1/6} and ε = strength β² V_p V_q/(4α)
-/// per atom-type pair, intra-fibre pairs excluded by molecule, crosslink-bonded pairs by
-/// `special_bonds`.
-fn lammps_part(v: &Vdw, settings: &LammpsSettings) -> LammpsPart {
-    let mut part = LammpsPart::default();
-    let p = &v.section;
-    part.styles
-        .push(format!("pair_style      lj/cut {:?}", p.cutoff));
-    let f12 = match v.rule {
-        BondedPairs::Include => "1.0",
-        _ => "0.0",
-    };
-    // 1-2 pairs of different fibres are crosslink-bonded pairs; along a fibre the molecule
-    // exclusion removes every pair anyway. Coulomb weights match so that LAMMPS keeps only
-    // 1-2 special lists (1-3 and 1-4 weights of 1 need none).
-    part.special_bonds = Some(format!(
-        "special_bonds   lj {f12} 1.0 1.0 coul {f12} 1.0 1.0"
-    ));
-    let sigma = p.a * (p.alpha / p.beta).powf(1.0 / 6.0);
-    for (i, vi) in settings.type_volume.iter().enumerate() {
-        for (j, vj) in settings.type_volume.iter().enumerate().skip(i) {
-            let eps = p.strength * p.beta * p.beta * vi * vj / (4.0 * p.alpha);
-            part.settings.push(format!(
-                "pair_coeff      {} {} {eps:?} {sigma:?}",
-                i + 1,
-                j + 1
-            ));
-        }
-    }
-    part.settings.push(format!(
-        "pair_modify     shift {}",
-        if p.shift { "yes" } else { "no" }
-    ));
-    part.neighbor = vec![
-        format!("neighbor        {:?} bin", p.skin),
-        "neigh_modify    every 1 delay 0 check yes exclude molecule/intra all".into(),
-    ];
-    part.energy = Some("evdwl");
-    part.forces_deck = vec![
-        "compute         vdwx negx group/group posx pair yes".into(),
-        "compute         vdwy negy group/group posy pair yes".into(),
-    ];
-    part.forces_thermo = vec!["c_vdwx[1]".into(), "c_vdwy[2]".into()];
-    for (plane, c) in [("x0", "vdwx"), ("y0", "vdwy")] {
-        part.forces_prints.push(format!(
-            "cut_force_vdw_{plane}_pN $(c_{c}[1]:%.17g) $(c_{c}[2]:%.17g) $(c_{c}[3]:%.17g)"
-        ));
-    }
-    if p.core_radius > 0.0 {
-        part.warnings.push(format!(
-            "effects.vdw.core_radius = {} nm: lj/cut has no capped core; forces differ for any \
-             LJ-active pair closer than that",
-            p.core_radius
-        ));
-    }
-    part
 }
 
 /// Adhesion energy per unit length (zJ/nm, positive) of two parallel straight fibres of node

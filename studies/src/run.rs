@@ -221,8 +221,16 @@ pub struct RunResult {
 #[derive(Debug, Clone, Copy, Deserialize, Serialize)]
 pub struct VdwNumbers {
     /// Adhesion energy per length of two straight touching fibres (zJ/nm).
+    #[serde(
+        rename = "vdw_adhesion_per_length_zJ_per_nm",
+        alias = "vdw_adhesion_per_length"
+    )]
     pub vdw_adhesion_per_length: f64,
     /// ½ E A s_c² (zJ/nm).
+    #[serde(
+        rename = "fracture_energy_per_length_zJ_per_nm",
+        alias = "fracture_energy_per_length"
+    )]
     pub fracture_energy_per_length: f64,
     /// Their ratio: the dimensionless vdW strength.
     pub vdw_strength_number: f64,

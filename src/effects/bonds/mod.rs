@@ -17,18 +17,17 @@
 mod stencil;
 
 use super::breakage::BreakState;
+use super::calibration::{calibrate, CalibrationReport};
 use super::contact::ContactLaw;
-use super::interchange::{DataSections, LammpsPart, LammpsSettings};
-use super::{Ctx, Effect, EffectSection, EffectState, Motion, Sections, Setup, MIN_LEN};
-use crate::error::{Checker, Error, Result};
+use super::interchange::{LammpsPart, LammpsSettings};
+use super::{Ctx, Effect, EffectSection, EffectState, Motion, Preflight, Sections, Setup, MIN_LEN};
+use crate::error::{Checker, Result};
 use crate::material::{Material, Micromodulus};
 use crate::network::topology::BondKind;
-use crate::network::topology::{Topology, HORIZON_TOL};
+use crate::network::topology::Topology;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::{HashMap, HashSet};
-use std::fmt::Write as _;
 use stencil::Stencil;
 
 /// Name of the bonds' cut-force part (`force_x_bond_pN`).
@@ -45,48 +44,39 @@ impl EffectSection for BondsSection {
     }
 
     fn build(&self, setup: &Setup) -> Result<Option<Box<dyn Effect>>> {
+        // The horizon bounds a fibre's segments only when perinet builds the bonds by it; a
+        // network source's own bonds (`bonds = "file"`) join what they join.
+        if setup.ctx.topo.spring.is_none() {
+            let (net, horizon) = (setup.ctx.net, setup.material.horizon);
+            super::calibration::check_segments(net, horizon, setup.path)?;
+        }
         Ok(Some(Box::new(Bonds::new(setup))))
     }
 }
 
-/// Micromodulus c (pN/nm⁶ per unit strain, i.e. MPa/nm⁴ · …) and the neighbours per side
-/// `m` a straight fibre has within the horizon.
+/// Micromodulus c (pN/nm⁶: the force on p is c s V_p V_q) and the neighbours per side `m`
+/// a fibre has within the horizon.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct MicroModulus {
     pub c: f64,
     pub m: usize,
 }
 
-/// The micromodulus. Calibrated: a straight fibre of spacing Δ under uniform strain ε has
-/// k bonds of length kΔ crossing any interior cut for k = 1..m, each carrying
+/// The micromodulus of a regular straight fibre of spacing Δ with node volume V = A Δ.
+/// Calibrated: k bonds of length kΔ cross any interior cut for k = 1..m, each carrying
 /// `c g(kΔ) V² ε · kΔ/ℓ_k` (ℓ_k = max(kΔ, floor)), in all `c ε V² Σ k g(kΔ) kΔ/ℓ_k`;
 /// setting that equal to E A ε gives c (the floor only enters when Δ < floor).
-/// Continuum: `c = 2E/(A h²)`.
+/// Continuum: `c = 2E/(A h²)`. The bonds of a network are calibrated on the bonds it has
+/// ([`super::calibration`]); on a regular fibre that gives exactly this value.
 pub fn micromodulus(mat: &Material, spacing: f64) -> MicroModulus {
-    let (area, horizon) = (mat.area(), mat.horizon);
-    let m = (horizon / spacing * (1.0 + HORIZON_TOL)).floor() as usize;
+    let (c, m) = super::calibration::regular(mat, spacing, mat.area() * spacing);
     let c = match mat.micromodulus {
-        Micromodulus::Continuum => 2.0 * mat.youngs_modulus / (area * horizon * horizon),
-        Micromodulus::Calibrated => {
-            let v = area * spacing;
-            let sum: f64 = (1..=m)
-                .map(|k| {
-                    let len = k as f64 * spacing;
-                    k as f64 * mat.influence.at(len, horizon) * len / len.max(mat.bond_length_floor)
-                })
-                .sum();
-            mat.youngs_modulus * area / (v * v * sum)
+        Micromodulus::Continuum => {
+            2.0 * mat.youngs_modulus / (mat.area() * mat.horizon * mat.horizon)
         }
+        Micromodulus::Calibrated => c,
     };
     MicroModulus { c, m }
-}
-
-/// A LAMMPS harmonic bond type: E = K (r − r0)², broken past `rmax` when breakage is on.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HarmonicType {
-    pub k: f64,
-    pub r0: f64,
-    pub rmax: Option<f64>,
 }
 
 /// Nodes per chunk of the local-bond kernel: small enough that a chunk's forces and positions
@@ -107,7 +97,13 @@ pub(crate) struct BondParam {
 }
 
 pub struct Bonds {
-    micromodulus: MicroModulus,
+    /// The micromodulus and how it was calibrated on these bonds; None when the network
+    /// source gives every bond's spring constant (`Topology::spring`, a LAMMPS data file with
+    /// `bonds = "file"`), which are then the bonds' exactly.
+    micromodulus: Option<MicroModulus>,
+    calibration: Option<CalibrationReport>,
+    /// What the calibration could not do, and nodes without bonds.
+    warnings: Vec<String>,
     /// Effective length ℓ = max(r0, floor).
     l_eff: Vec<f64>,
     /// Spring constant k (pN/nm).
@@ -208,19 +204,37 @@ impl Bonds {
     pub fn new(setup: &Setup) -> Self {
         let ctx = &setup.ctx;
         let (topo, mat) = (ctx.topo, setup.material);
-        let mm = micromodulus(mat, ctx.net.spacing);
         let floor = mat.bond_length_floor;
         let contact = setup.sections.contact.as_ref().map(ContactLaw::from);
         let l_eff: Vec<f64> = topo.r0.iter().map(|&r| r.max(floor)).collect();
-        let k: Vec<f64> = (0..topo.len())
-            .map(|b| {
-                let (i, j) = topo.pairs[b];
-                mm.c * mat.influence.at(topo.r0[b], mat.horizon)
-                    * ctx.volume[i as usize]
-                    * ctx.volume[j as usize]
-                    / l_eff[b]
-            })
-            .collect();
+        let (k, mm, calibration, warnings) = match &topo.spring {
+            // The source's own spring constants (a data file's bonds): kept exactly, nothing
+            // calibrated.
+            Some(k) => (
+                k.clone(),
+                None,
+                None,
+                super::calibration::unbonded_nodes(ctx.net, topo),
+            ),
+            None => {
+                let cal = calibrate(ctx.net, topo, ctx.volume, mat);
+                let mm = MicroModulus {
+                    c: cal.report.c_pN_per_nm6,
+                    m: cal.report.m,
+                };
+                let k: Vec<f64> = (0..topo.len())
+                    .map(|b| {
+                        let (i, j) = topo.pairs[b];
+                        cal.c[b]
+                            * mat.influence.at(topo.r0[b], mat.horizon)
+                            * ctx.volume[i as usize]
+                            * ctx.volume[j as usize]
+                            / l_eff[b]
+                    })
+                    .collect();
+                (k, Some(mm), Some(cal.report), cal.warnings)
+            }
+        };
         let params: Vec<BondParam> = (0..topo.len())
             .map(|b| BondParam {
                 i: topo.pairs[b].0,
@@ -236,6 +250,8 @@ impl Bonds {
             .collect();
         let mut bonds = Bonds {
             micromodulus: mm,
+            calibration,
+            warnings,
             l_eff,
             k,
             contact,
@@ -305,9 +321,16 @@ impl Bonds {
         self.contact
     }
 
-    /// The micromodulus of these bonds.
-    pub fn micromodulus(&self) -> MicroModulus {
+    /// The micromodulus of these bonds (before per-cut factors); None when their spring
+    /// constants are the network source's (`bonds = "file"`).
+    pub fn micromodulus(&self) -> Option<MicroModulus> {
         self.micromodulus
+    }
+
+    /// How the micromodulus was calibrated on these bonds; None when their spring constants
+    /// are the network source's (`bonds = "file"`).
+    pub fn calibration(&self) -> Option<&CalibrationReport> {
+        self.calibration.as_ref()
     }
 
     /// Bonds whose nodes lie in one node chunk (evaluated without a force array).
@@ -389,42 +412,6 @@ impl Bonds {
                     *fp += rf[r as usize] * sign;
                 }
             });
-    }
-
-    /// The bond type table of a LAMMPS export: harmonic K = k/2 and r0 = |ξ| per bond, types
-    /// deduplicated on the bit patterns of (K, r0, critical length) and, with breakage,
-    /// coloured so that no two bonds of one breakable type share an atom (`fix bond/break`
-    /// breaks at most one bond per atom per type and check; with this colouring it never has
-    /// to choose). Returns (K, r0, critical length) per type and the type of each bond.
-    fn lammps_types(&self, topo: &Topology) -> (Vec<HarmonicType>, Vec<u32>) {
-        let mut types: Vec<HarmonicType> = Vec::new();
-        let mut type_of: HashMap<([u64; 3], u32), u32> = HashMap::new();
-        let mut used: HashSet<([u64; 3], u32, u32)> = HashSet::new();
-        let mut bond_type = Vec::with_capacity(self.len());
-        for (b, &(i, j)) in topo.pairs.iter().enumerate() {
-            let k = 0.5 * self.k[b];
-            let r0 = topo.r0[b];
-            let dr = self.params[b].dr_crit;
-            let rmax = dr.is_finite().then_some(r0 + dr);
-            let key = [k.to_bits(), r0.to_bits(), rmax.map_or(0, f64::to_bits)];
-            let colour = if rmax.is_some() {
-                let mut c = 0u32;
-                while used.contains(&(key, i, c)) || used.contains(&(key, j, c)) {
-                    c += 1;
-                }
-                used.insert((key, i, c));
-                used.insert((key, j, c));
-                c
-            } else {
-                0
-            };
-            let t = *type_of.entry((key, colour)).or_insert_with(|| {
-                types.push(HarmonicType { k, r0, rmax });
-                types.len() as u32
-            });
-            bond_type.push(t);
-        }
-        (types, bond_type)
     }
 }
 
@@ -546,13 +533,77 @@ impl Effect for Bonds {
             })
     }
 
+    /// The calibration (`micromodulus`), or, for the source's own spring constants, where
+    /// they came from and their range (`bond_springs`).
     fn report(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut m = serde_json::Map::new();
-        m.insert(
-            "micromodulus".into(),
-            serde_json::to_value(self.micromodulus).expect("serialises"),
-        );
+        match &self.calibration {
+            Some(cal) => {
+                m.insert(
+                    "micromodulus".into(),
+                    serde_json::to_value(cal).expect("serialises"),
+                );
+            }
+            None => {
+                let mut springs = serde_json::Map::new();
+                springs.insert("source".into(), "file".into());
+                if !self.k.is_empty() {
+                    let lo = self.k.iter().copied().fold(f64::INFINITY, f64::min);
+                    let hi = self.k.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    springs.insert("k_min_pN_per_nm".into(), lo.into());
+                    springs.insert("k_max_pN_per_nm".into(), hi.into());
+                }
+                m.insert("bond_springs".into(), springs.into());
+            }
+        }
         m
+    }
+
+    /// The calibration's warnings (nodes without bonds), and, with breakage, nodes whose net force at the start
+    /// exceeds what breaks their weakest intact bond (`k s_c ℓ`): those bonds break before any
+    /// load reaches them.
+    fn preflight(&self, _x: &[Vector3<f64>], f: &[Vector3<f64>], ctx: &Ctx) -> Preflight {
+        let mut out = Preflight {
+            warnings: self.warnings.clone(),
+            ..Default::default()
+        };
+        let Some(state) = ctx.breaks else {
+            return out;
+        };
+        let mut over = 0usize;
+        let mut worst: Option<(f64, usize, f64)> = None;
+        for (p, fp) in f.iter().enumerate() {
+            let weakest = ctx
+                .topo
+                .incident(p)
+                .filter(|&b| !state.is_broken(b))
+                .map(|b| self.k[b] * self.params[b].dr_crit)
+                .fold(f64::INFINITY, f64::min);
+            let ratio = fp.norm() / weakest;
+            if ratio > 1.0 {
+                over += 1;
+            }
+            if weakest.is_finite() && worst.is_none_or(|(r, _, _)| ratio > r) {
+                worst = Some((ratio, p, weakest));
+            }
+        }
+        if let Some((ratio, p, weakest)) = worst {
+            out.values
+                .insert("largest_force_over_break_force".into(), ratio.into());
+            if over > 0 {
+                out.warnings.push(format!(
+                    "{over} node{} start{} with a net force above the force that breaks {} weakest \
+                     bond (node {p}, fibre {}: {:.4} pN against {weakest:.4} pN): bonds break before \
+                     any load reaches them, the start is far from equilibrium",
+                    if over == 1 { "" } else { "s" },
+                    if over == 1 { "s" } else { "" },
+                    if over == 1 { "its" } else { "their" },
+                    ctx.net.fibre[p],
+                    f[p].norm()
+                ));
+            }
+        }
+        out
     }
 
     fn stiffness_hint(&self) -> &'static str {
@@ -575,52 +626,6 @@ impl Effect for Bonds {
     }
 
     fn lammps(&self, ctx: &Ctx, settings: &LammpsSettings) -> Result<LammpsPart> {
-        let topo = ctx.topo;
-        let (types, bond_type) = self.lammps_types(topo);
-        let mut part = LammpsPart::default();
-        if self.is_empty() {
-            return Ok(part);
-        }
-        let break_fixes = types.iter().filter(|t| t.rmax.is_some()).count();
-        if break_fixes > settings.max_break_types {
-            return Err(Error::Other(format!(
-                "breakage needs {break_fixes} bond types, hence {break_fixes} `fix bond/break` commands \
-                 (LAMMPS breaks bonds per type, and every bond here has its own critical length); the limit \
-                 is {} (--max-break-types). Each such fix loops over all bonds every step and keeps its own \
-                 per-atom arrays, so this is impractical at this size: export without breakage \
-                 (--drop breakage), or raise the limit",
-                settings.max_break_types
-            )));
-        }
-        part.styles.push("bond_style      harmonic".into());
-        part.energy = Some("ebond");
-        let mut coeffs = String::new();
-        for (t, ty) in types.iter().enumerate() {
-            let _ = writeln!(coeffs, "{} {:?} {:?}", t + 1, ty.k, ty.r0);
-        }
-        let mut list = String::new();
-        for (b, (&t, &(i, j))) in bond_type.iter().zip(&topo.pairs).enumerate() {
-            let _ = writeln!(list, "{} {t} {} {}", b + 1, i + 1, j + 1);
-        }
-        part.data = DataSections {
-            counts: vec![
-                format!("{} bonds", topo.len()),
-                format!("{} bond types", types.len()),
-            ],
-            coeffs: vec![("Bond Coeffs # harmonic".into(), coeffs)],
-            topology: vec![("Bonds".into(), list)],
-        };
-        // Ghost atoms must reach every bond partner (and, for fix bond/break, two bonds away).
-        let longest = types
-            .iter()
-            .map(|t| t.rmax.unwrap_or(1.5 * t.r0))
-            .fold(0.0f64, f64::max);
-        part.ghost_reach = 2.0 * longest + 2.0;
-        if break_fixes > 0 {
-            super::breakage::lammps_fixes(&mut part, &types, topo);
-        }
-        part.stats = vec![("bonds", topo.len()), ("bond types", types.len())];
-        part.stats.push(("fix bond/break", break_fixes));
-        Ok(part)
+        super::interchange::bonds::lammps_part(self, ctx, settings)
     }
 }

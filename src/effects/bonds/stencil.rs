@@ -66,7 +66,13 @@ impl Stencil {
         let mut slots: Vec<Slot> = Vec::new();
         for p in params {
             let k = (p.j - p.i) as usize;
-            if !is_fibre(p.b as usize) || k == 0 || k > K_MAX {
+            // A second bond between the same two nodes (a data file may list a pair twice,
+            // `bonds = "file"`) has no slot of its own: the general kernel takes it.
+            let taken = k > 0
+                && slots
+                    .get(k - 1)
+                    .is_some_and(|s| s.bond[p.i as usize] != u32::MAX);
+            if !is_fibre(p.b as usize) || k == 0 || k > K_MAX || taken {
                 rest.push(*p);
                 continue;
             }
