@@ -61,24 +61,7 @@ pub fn estimate(model: &Model, x: &[Vector3<f64>], inv_mass: &[Vector3<f64>]) ->
     let n = x.len();
     let ctx = model.ctx();
     let sqrt_w: Vec<Vector3<f64>> = inv_mass.iter().map(|w| w.map(f64::sqrt)).collect();
-    // Effects without an operator: their Gershgorin share, max_p 2 k_p / m_p over free nodes.
-    let mut k_rest = vec![0.0; n];
-    let mut operators = Vec::new();
-    {
-        let (zero, mut probe) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
-        for e in &model.effects {
-            if e.add_stiffness_product(x, &ctx, &zero, &mut probe) {
-                operators.push(e.as_ref());
-            } else {
-                e.add_stiffness(x, &ctx, &mut k_rest);
-            }
-        }
-    }
-    let rest = k_rest
-        .iter()
-        .zip(inv_mass)
-        .map(|(&k, w)| 2.0 * k * w.max())
-        .fold(0.0, f64::max);
+    let (operators, rest) = split_effects(model, x, inv_mass);
     let apply = |u: &[Vector3<f64>], out: &mut Vec<Vector3<f64>>| {
         let s: Vec<Vector3<f64>> = u
             .par_iter()
@@ -93,50 +76,13 @@ pub fn estimate(model: &Model, x: &[Vector3<f64>], inv_mass: &[Vector3<f64>]) ->
             .zip(&sqrt_w)
             .for_each(|(o, w)| *o = o.component_mul(w));
     };
-
-    let mut q: Vec<Vector3<f64>> =
-        (0..n)
-            .map(|i| {
-                let k = 3 * i as u64;
-                Vector3::new(noise(k), noise(k + 1), noise(k + 2))
-                    .component_mul(&sqrt_w[i].map(|w| if w > 0.0 { 1.0 } else { 0.0 }))
-            })
-            .collect();
-    let norm = dot(&q, &q).sqrt();
-    let (mut ritz, mut residual, mut iterations, mut converged) = (0.0, 0.0, 0, false);
-    if norm > 0.0 && !operators.is_empty() {
-        q.iter_mut().for_each(|v| *v /= norm);
-        let mut q_prev = vec![Vector3::zeros(); n];
-        let mut w = vec![Vector3::zeros(); n];
-        let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
-        for j in 0..MAX_ITERATIONS {
-            apply(&q, &mut w);
-            let b_prev = if j > 0 { beta[j - 1] } else { 0.0 };
-            let a = dot(&w, &q);
-            w.par_iter_mut()
-                .zip(&q)
-                .zip(&q_prev)
-                .for_each(|((w, q), p)| *w -= q * a + p * b_prev);
-            let b = dot(&w, &w).sqrt();
-            alpha.push(a);
-            beta.push(b);
-            iterations = j + 1;
-            // The small eigenproblem every few iterations (it costs O(j³)).
-            if j % 4 == 3 || j + 1 == MAX_ITERATIONS || b == 0.0 {
-                let (theta, last) = top_ritz(&alpha, &beta);
-                ritz = theta;
-                residual = (b * last).abs();
-                if residual <= TOLERANCE * theta.abs() || b == 0.0 {
-                    converged = true;
-                    break;
-                }
-            }
-            std::mem::swap(&mut q_prev, &mut q);
-            // q_prev now holds q_j; the new q is w / b.
-            q.par_iter_mut().zip(&w).for_each(|(q, w)| *q = w / b);
-        }
-    }
-    let lambda = ritz.max(0.0) + residual + rest;
+    let start = start_vector(&sqrt_w);
+    let top = if operators.is_empty() {
+        Top::default()
+    } else {
+        start.map_or_else(Top::default, |q| lanczos(n, q, apply))
+    };
+    let lambda = top.ritz.max(0.0) + top.residual + rest;
     Estimate {
         bound_ns: if lambda > 0.0 {
             2.0 / lambda.sqrt()
@@ -144,11 +90,104 @@ pub fn estimate(model: &Model, x: &[Vector3<f64>], inv_mass: &[Vector3<f64>]) ->
             f64::INFINITY
         },
         lambda,
-        ritz,
-        residual,
-        iterations,
-        converged,
+        ritz: top.ritz,
+        residual: top.residual,
+        iterations: top.iterations,
+        converged: top.converged,
     }
+}
+
+/// The effects with a stiffness operator, and the Gershgorin share of those without one:
+/// max_p 2 k_p / m_p over free components.
+fn split_effects<'m>(
+    model: &'m Model,
+    x: &[Vector3<f64>],
+    inv_mass: &[Vector3<f64>],
+) -> (Vec<&'m dyn crate::effects::Effect>, f64) {
+    let n = x.len();
+    let ctx = model.ctx();
+    let mut k_rest = vec![0.0; n];
+    let mut operators = Vec::new();
+    let (zero, mut probe) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
+    for e in &model.effects {
+        if e.add_stiffness_product(x, &ctx, &zero, &mut probe) {
+            operators.push(e.as_ref());
+        } else {
+            e.add_stiffness(x, &ctx, &mut k_rest);
+        }
+    }
+    let rest = k_rest
+        .iter()
+        .zip(inv_mass)
+        .map(|(&k, w)| 2.0 * k * w.max())
+        .fold(0.0, f64::max);
+    (operators, rest)
+}
+
+/// The normalised start vector: fixed noise on the free components; None when none is free.
+fn start_vector(sqrt_w: &[Vector3<f64>]) -> Option<Vec<Vector3<f64>>> {
+    let mut q: Vec<Vector3<f64>> =
+        (0..sqrt_w.len())
+            .map(|i| {
+                let k = 3 * i as u64;
+                Vector3::new(noise(k), noise(k + 1), noise(k + 2))
+                    .component_mul(&sqrt_w[i].map(|w| if w > 0.0 { 1.0 } else { 0.0 }))
+            })
+            .collect();
+    let norm = dot(&q, &q).sqrt();
+    (norm > 0.0).then(|| {
+        q.iter_mut().for_each(|v| *v /= norm);
+        q
+    })
+}
+
+/// What the Lanczos iteration found.
+#[derive(Default)]
+struct Top {
+    ritz: f64,
+    residual: f64,
+    iterations: usize,
+    converged: bool,
+}
+
+/// Lanczos iteration of the symmetric operator `apply` from the unit vector `q`, until the
+/// largest Ritz value's residual is below [`TOLERANCE`] of it or [`MAX_ITERATIONS`].
+fn lanczos(
+    n: usize,
+    mut q: Vec<Vector3<f64>>,
+    apply: impl Fn(&[Vector3<f64>], &mut Vec<Vector3<f64>>),
+) -> Top {
+    let mut top = Top::default();
+    let mut q_prev = vec![Vector3::zeros(); n];
+    let mut w = vec![Vector3::zeros(); n];
+    let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    for j in 0..MAX_ITERATIONS {
+        apply(&q, &mut w);
+        let b_prev = if j > 0 { beta[j - 1] } else { 0.0 };
+        let a = dot(&w, &q);
+        w.par_iter_mut()
+            .zip(&q)
+            .zip(&q_prev)
+            .for_each(|((w, q), p)| *w -= q * a + p * b_prev);
+        let b = dot(&w, &w).sqrt();
+        alpha.push(a);
+        beta.push(b);
+        top.iterations = j + 1;
+        // The small eigenproblem every few iterations (it costs O(j³)).
+        if j % 4 == 3 || j + 1 == MAX_ITERATIONS || b == 0.0 {
+            let (theta, last) = top_ritz(&alpha, &beta);
+            top.ritz = theta;
+            top.residual = (b * last).abs();
+            if top.residual <= TOLERANCE * theta.abs() || b == 0.0 {
+                top.converged = true;
+                break;
+            }
+        }
+        std::mem::swap(&mut q_prev, &mut q);
+        // q_prev now holds q_j; the new q is w / b.
+        q.par_iter_mut().zip(&w).for_each(|(q, w)| *q = w / b);
+    }
+    top
 }
 
 /// The largest eigenvalue of the Lanczos tridiagonal matrix (diagonal α, off-diagonal β) and
