@@ -96,6 +96,10 @@ pub enum Command {
         /// Worker threads.
         #[arg(long, default_value_t = 1)]
         threads: usize,
+        /// Time a whole run instead (to its end, `--repeat` times, in a scratch folder): the
+        /// medians of its wall time and of each phase of its time breakdown.
+        #[arg(long)]
+        run: bool,
     },
     /// Export a scene to LAMMPS: data file, input deck and the equivalent perinet scene.
     ExportLammps {
@@ -215,9 +219,14 @@ pub fn run(cli: Cli) -> Result<()> {
             steps,
             repeat,
             threads,
+            run,
         } => {
             let loaded = load(scene.as_deref())?;
-            with_threads(threads, || bench(&loaded, steps, repeat))?
+            if run {
+                with_threads(threads, || bench_run(&loaded, repeat))?
+            } else {
+                with_threads(threads, || bench(&loaded, steps, repeat))?
+            }
         }
         Command::ExportLammps {
             scene,
@@ -458,6 +467,38 @@ fn check(loaded: &LoadedScene, opts: CheckOptions) -> Result<()> {
     }
     println!("scene {} is valid", loaded.path.display());
     println!("{}", serde_json::to_string_pretty(&r).expect("json"));
+    Ok(())
+}
+
+fn bench_run(loaded: &LoadedScene, repeat: usize) -> Result<()> {
+    let r = report::bench_run(loaded, repeat)?;
+    println!(
+        "scene {}: {} nodes, {} threads, whole run ({} steps, {} ns) x {} repetitions{}",
+        loaded.path.display(),
+        r.nodes,
+        r.threads,
+        r.steps,
+        r.simulated_ns,
+        r.repeat,
+        if r.valid {
+            ""
+        } else {
+            " (a run FAILED its checks)"
+        }
+    );
+    println!(
+        "run:              {:9.3} s   {:7.2} ns per node-step",
+        r.wall_s,
+        r.wall_s * 1e9 / (r.steps.max(1) as f64 * r.nodes.max(1) as f64)
+    );
+    for (name, t) in &r.phases {
+        println!(
+            "{:<17} {:9.3} s   {:5.1} %",
+            format!("{name}:"),
+            t,
+            100.0 * t / r.wall_s
+        );
+    }
     Ok(())
 }
 

@@ -108,3 +108,75 @@ pub fn bench(scene: &LoadedScene, steps: u64, repeat: usize) -> Result<BenchRepo
         counters,
     })
 }
+
+/// `perinet bench --run`: a whole run, timed phase by phase (medians over repetitions).
+#[derive(Debug, Clone)]
+pub struct RunBenchReport {
+    pub nodes: usize,
+    pub threads: usize,
+    pub repeat: usize,
+    pub steps: u64,
+    pub simulated_ns: f64,
+    /// Median wall time of the run and of each phase of its `summary.timing` (s), by name:
+    /// `<effect> forces`, `<effect> upkeep`, integrate, measure, bound, output, relax, other.
+    pub wall_s: f64,
+    pub phases: Vec<(String, f64)>,
+    /// Whether every repetition passed its own checks.
+    pub valid: bool,
+}
+
+/// Runs the scene `repeat` times to its end in a scratch folder (removed after each run) and
+/// takes the median of the wall time and of every phase of the run's time breakdown.
+pub fn bench_run(scene: &LoadedScene, repeat: usize) -> Result<RunBenchReport> {
+    use crate::integrate::driver::{self, RunOptions};
+    let mut summaries = Vec::new();
+    for i in 0..repeat.max(1) {
+        let out =
+            std::env::temp_dir().join(format!("perinet-bench-run-{}-{i}", std::process::id()));
+        let opts = RunOptions {
+            out: out.clone(),
+            threads: rayon::current_num_threads(),
+            quiet: true,
+            resume: false,
+        };
+        let s = driver::run(scene, &opts);
+        let _ = std::fs::remove_dir_all(&out);
+        summaries.push(s?);
+    }
+    let first = &summaries[0];
+    let of = |get: &dyn Fn(&driver::Summary) -> f64| median(summaries.iter().map(get).collect());
+    let mut phases = Vec::new();
+    for (k, e) in first.timing.effects.iter().enumerate() {
+        phases.push((
+            format!("{} forces", e.name),
+            of(&|s| s.timing.effects[k].forces_s),
+        ));
+        phases.push((
+            format!("{} upkeep", e.name),
+            of(&|s| s.timing.effects[k].upkeep_s),
+        ));
+    }
+    for (name, get) in [
+        (
+            "integrate",
+            (|s: &driver::Summary| s.timing.integrate_s) as fn(&driver::Summary) -> f64,
+        ),
+        ("measure", |s| s.timing.measure_s),
+        ("bound", |s| s.timing.bound_s),
+        ("output", |s| s.timing.output_s),
+        ("relax", |s| s.timing.relax_s),
+        ("other", |s| s.timing.other_s),
+    ] {
+        phases.push((name.to_string(), of(&get)));
+    }
+    Ok(RunBenchReport {
+        nodes: first.derived.counts.nodes,
+        threads: first.threads,
+        repeat: summaries.len(),
+        steps: first.steps,
+        simulated_ns: first.simulated_ns,
+        wall_s: of(&|s| s.wall_s),
+        phases,
+        valid: summaries.iter().all(|s| s.checks.valid),
+    })
+}

@@ -4,7 +4,7 @@
 mod bench;
 mod check;
 
-pub use bench::{bench, BenchReport, EffectTiming};
+pub use bench::{bench, bench_run, BenchReport, EffectTiming, RunBenchReport};
 pub use check::{check, CheckOptions, CheckReport, Estimate, Initial, Probe};
 
 use crate::error::Result;
