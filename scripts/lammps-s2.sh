@@ -32,6 +32,7 @@ if [ "$MODE" = run ]; then
   cargo build --release -q
   steps=()
   [ -n "${STEPS:-}" ] && steps=(--steps "$STEPS")
+  mkdir -p "$WORK"
   echo "== exporting $SCENE (--bin-tolerance $BIN_TOLERANCE) into $WORK/deck" >&2
   "$PERINET" export-lammps "$SCENE" --out "$WORK/deck" --deck run \
     --bin-tolerance "$BIN_TOLERANCE" --dump-every 1000000 "${steps[@]}" | tee "$WORK/export.txt"
