@@ -214,112 +214,217 @@ fn fit_fibre(
     let range = net.fibre_range(f);
     let (lo, n) = (range.start, range.len());
     let h = mat.horizon;
-    // Arclength along the fibre, and the interior cuts (t between local nodes t and t + 1).
+    let s = arclength(net, lo, n);
+    let along = along_fibre(topo, bonds, &s, lo, h);
+    let cuts = Cuts::new(topo, volume, mat, bonds, &along, lo, n.saturating_sub(1));
+    let interior = cuts.interior(&s, h * (1.0 - HORIZON_TOL));
+    let target = mat.youngs_modulus * mat.area();
+    let short = interior.is_empty();
+    // The base value: E A over the median Σ w of the interior cuts (or the regular rule).
+    let c = if short {
+        short_fibre_value(mat, &s, range, volume, nominal.0)
+    } else {
+        snap(target / cuts.median_sum(&interior), nominal.0)
+    };
+    let (beta, sweeps_exhausted) = cuts.proportional_fit(&interior, c, target);
+    let error = cuts.error(&interior, c, &beta, target);
+    FibreFit {
+        c,
+        beta,
+        self_contact: bonds.len() - along.len(),
+        interior_cuts: interior.len(),
+        error,
+        sweeps_exhausted,
+        sides: neighbour_sides(topo, bonds, &along, lo, n, &interior),
+        short: short && n > 1,
+    }
+}
+
+/// Arclength along the fibre of each of its `n` nodes (the first at `lo`), from its first.
+fn arclength(net: &Network, lo: usize, n: usize) -> Vec<f64> {
     let mut s = vec![0.0; n];
     for t in 1..n {
         s[t] = s[t - 1] + (net.x0[lo + t] - net.x0[lo + t - 1]).norm();
     }
-    let reach = h * (1.0 - HORIZON_TOL);
-    let cuts = n.saturating_sub(1);
-    // Bonds along the fibre: at most one horizon of fibre apart by arclength. A bond between
-    // nodes farther apart along the fibre (it folds back onto itself, or bends sharply enough
-    // that a chord of many segments falls inside the horizon) is a self-contact, not part of
-    // the fibre's axial stiffness: like a crosslink it takes the base value and no cut counts
-    // it (this also keeps the fit linear in the fibre's length when a fibre crumples).
-    let along: Vec<usize> = (0..bonds.len())
+    s
+}
+
+/// The bonds (indices into `bonds`) along the fibre: at most one horizon `h` of fibre apart
+/// by arclength `s`.
+///
+/// A bond between nodes farther apart along the fibre (it folds back onto itself, or bends
+/// sharply enough that a chord of many segments falls inside the horizon) is a self-contact,
+/// not part of the fibre's axial stiffness: like a crosslink it takes the base value and no
+/// cut counts it (this also keeps the fit linear in the fibre's length when a fibre crumples).
+fn along_fibre(topo: &Topology, bonds: &[usize], s: &[f64], lo: usize, h: f64) -> Vec<usize> {
+    (0..bonds.len())
         .filter(|&k| {
             let (i, j) = topo.pairs[bonds[k]];
             s[j as usize - lo] - s[i as usize - lo] <= h * (1.0 + HORIZON_TOL)
         })
-        .collect();
-    // Bonds over each cut (CSR), and each bond's weight w = g V_p V_q |ξ|/ℓ.
-    let w: Vec<f64> = bonds
-        .iter()
-        .map(|&b| {
-            let (i, j) = topo.pairs[b];
-            let r0 = topo.r0[b];
-            mat.influence.at(r0, h) * volume[i as usize] * volume[j as usize] * r0
-                / r0.max(mat.bond_length_floor)
-        })
-        .collect();
-    let span = |k: usize| {
-        let (i, j) = topo.pairs[bonds[k]];
-        (i as usize - lo)..(j as usize - lo)
-    };
-    let mut off = vec![0usize; cuts + 1];
-    for &k in &along {
-        for t in span(k) {
-            off[t + 1] += 1;
-        }
-    }
-    for t in 0..cuts {
-        off[t + 1] += off[t];
-    }
-    let mut over = vec![0usize; off[cuts]];
-    let mut fill = off.clone();
-    for &k in &along {
-        for t in span(k) {
-            over[fill[t]] = k;
-            fill[t] += 1;
-        }
-    }
-    let sum_over = |t: usize, beta: &[f64]| -> f64 {
-        over[off[t]..off[t + 1]]
+        .collect()
+}
+
+/// The cuts of one fibre (cut t between its local nodes t and t + 1): the bonds along the
+/// fibre over each (CSR) and each bond's weight.
+struct Cuts {
+    /// Weight w = g V_p V_q |ξ|/ℓ of each of the fibre's bonds.
+    w: Vec<f64>,
+    /// The bonds over cut t are `over[off[t]..off[t + 1]]` (indices into the fibre's bonds).
+    off: Vec<usize>,
+    over: Vec<usize>,
+}
+
+impl Cuts {
+    /// The `cuts` cuts of the fibre whose first node is `lo`, crossed by the bonds `along`
+    /// (indices into its fibre bonds `bonds`).
+    fn new(
+        topo: &Topology,
+        volume: &[f64],
+        mat: &Material,
+        bonds: &[usize],
+        along: &[usize],
+        lo: usize,
+        cuts: usize,
+    ) -> Self {
+        let h = mat.horizon;
+        let w: Vec<f64> = bonds
             .iter()
-            .map(|&k| w[k] * beta[k])
-            .sum()
-    };
-    let ones = vec![1.0; bonds.len()];
-    let interior: Vec<usize> = (0..cuts)
-        .filter(|&t| s[t + 1] - s[0] >= reach && s[n - 1] - s[t] >= reach)
-        .filter(|&t| sum_over(t, &ones) > 0.0)
-        .collect();
-    let target = mat.youngs_modulus * mat.area();
-    let snap = |c: f64| {
-        if (c / nominal.0 - 1.0).abs() <= SNAP {
-            nominal.0
-        } else {
-            c
-        }
-    };
-    let short = interior.is_empty();
-    let c = if short {
-        if n > 1 {
-            let v = range.clone().map(|p| volume[p]).sum::<f64>() / n as f64;
-            snap(regular(mat, s[n - 1] / (n - 1) as f64, v).0)
-        } else {
-            nominal.0
-        }
-    } else {
-        let mut sums: Vec<f64> = interior.iter().map(|&t| sum_over(t, &ones)).collect();
-        sums.sort_by(f64::total_cmp);
-        snap(target / sums[sums.len() / 2])
-    };
-    let mut beta = ones;
-    let mut sweeps_exhausted = !interior.is_empty();
-    for _ in 0..MAX_SWEEPS {
-        let mut worst = 0.0f64;
-        for &t in &interior {
-            let r = target / (c * sum_over(t, &beta));
-            worst = worst.max((r - 1.0).abs());
-            if (r - 1.0).abs() > SNAP {
-                for &k in &over[off[t]..off[t + 1]] {
-                    beta[k] *= r;
-                }
+            .map(|&b| {
+                let (i, j) = topo.pairs[b];
+                let r0 = topo.r0[b];
+                mat.influence.at(r0, h) * volume[i as usize] * volume[j as usize] * r0
+                    / r0.max(mat.bond_length_floor)
+            })
+            .collect();
+        let span = |k: usize| {
+            let (i, j) = topo.pairs[bonds[k]];
+            (i as usize - lo)..(j as usize - lo)
+        };
+        let mut off = vec![0usize; cuts + 1];
+        for &k in along {
+            for t in span(k) {
+                off[t + 1] += 1;
             }
         }
-        if worst <= SNAP {
-            sweeps_exhausted = false;
-            break;
+        for t in 0..cuts {
+            off[t + 1] += off[t];
         }
+        let mut over = vec![0usize; off[cuts]];
+        let mut fill = off.clone();
+        for &k in along {
+            for t in span(k) {
+                over[fill[t]] = k;
+                fill[t] += 1;
+            }
+        }
+        Cuts { w, off, over }
     }
-    let error = interior
-        .iter()
-        .map(|&t| (c * sum_over(t, &beta) / target - 1.0).abs())
-        .fold(0.0, f64::max);
-    // Neighbours per side (along the fibre) of nodes between two interior cuts.
+
+    /// The bonds over cut t.
+    fn over(&self, t: usize) -> &[usize] {
+        &self.over[self.off[t]..self.off[t + 1]]
+    }
+
+    /// Σ w β over the bonds over cut t.
+    fn sum_over(&self, t: usize, beta: &[f64]) -> f64 {
+        self.over(t).iter().map(|&k| self.w[k] * beta[k]).sum()
+    }
+
+    /// The interior cuts: at least `reach` of fibre (arclength `s`) on both sides, and some
+    /// bond over them.
+    fn interior(&self, s: &[f64], reach: f64) -> Vec<usize> {
+        let n = s.len();
+        let ones = vec![1.0; self.w.len()];
+        (0..self.off.len() - 1)
+            .filter(|&t| s[t + 1] - s[0] >= reach && s[n - 1] - s[t] >= reach)
+            .filter(|&t| self.sum_over(t, &ones) > 0.0)
+            .collect()
+    }
+
+    /// The median Σ w (all β = 1) over the `interior` cuts (not empty).
+    fn median_sum(&self, interior: &[usize]) -> f64 {
+        let ones = vec![1.0; self.w.len()];
+        let mut sums: Vec<f64> = interior.iter().map(|&t| self.sum_over(t, &ones)).collect();
+        sums.sort_by(f64::total_cmp);
+        sums[sums.len() / 2]
+    }
+
+    /// Per-bond factors β by iterative proportional fitting from β = 1: cut by cut, the bonds
+    /// over an interior cut more than [`SNAP`] off `target` at base value `c` are scaled to
+    /// it, sweep after sweep until every cut is within SNAP. Returns β and whether the
+    /// [`MAX_SWEEPS`] ran out first.
+    fn proportional_fit(&self, interior: &[usize], c: f64, target: f64) -> (Vec<f64>, bool) {
+        let mut beta = vec![1.0; self.w.len()];
+        let mut sweeps_exhausted = !interior.is_empty();
+        for _ in 0..MAX_SWEEPS {
+            let mut worst = 0.0f64;
+            for &t in interior {
+                let r = target / (c * self.sum_over(t, &beta));
+                worst = worst.max((r - 1.0).abs());
+                if (r - 1.0).abs() > SNAP {
+                    for &k in self.over(t) {
+                        beta[k] *= r;
+                    }
+                }
+            }
+            if worst <= SNAP {
+                sweeps_exhausted = false;
+                break;
+            }
+        }
+        (beta, sweeps_exhausted)
+    }
+
+    /// Largest |c Σ w β / target − 1| over the interior cuts.
+    fn error(&self, interior: &[usize], c: f64, beta: &[f64], target: f64) -> f64 {
+        interior
+            .iter()
+            .map(|&t| (c * self.sum_over(t, beta) / target - 1.0).abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// `nominal` when `c` is within [`SNAP`] of it, else `c`.
+fn snap(c: f64, nominal: f64) -> f64 {
+    if (c / nominal - 1.0).abs() <= SNAP {
+        nominal
+    } else {
+        c
+    }
+}
+
+/// The base value of a fibre without interior cuts: the regular rule at its mean segment
+/// length (arclength `s`) and mean node volume, snapped to `nominal` when within [`SNAP`] of
+/// it; `nominal` for a fibre of one node.
+fn short_fibre_value(
+    mat: &Material,
+    s: &[f64],
+    range: std::ops::Range<usize>,
+    volume: &[f64],
+    nominal: f64,
+) -> f64 {
+    let n = range.len();
+    if n > 1 {
+        let v = range.map(|p| volume[p]).sum::<f64>() / n as f64;
+        snap(regular(mat, s[n - 1] / (n - 1) as f64, v).0, nominal)
+    } else {
+        nominal
+    }
+}
+
+/// Neighbours per side (along the fibre) of the nodes between two consecutive interior cuts:
+/// left and right count of each such node, in order.
+fn neighbour_sides(
+    topo: &Topology,
+    bonds: &[usize],
+    along: &[usize],
+    lo: usize,
+    n: usize,
+    interior: &[usize],
+) -> Vec<usize> {
     let (mut left, mut right) = (vec![0usize; n], vec![0usize; n]);
-    for &k in &along {
+    for &k in along {
         let (i, j) = topo.pairs[bonds[k]];
         right[i as usize - lo] += 1;
         left[j as usize - lo] += 1;
@@ -329,16 +434,7 @@ fn fit_fibre(
         sides.push(left[w[1]]);
         sides.push(right[w[1]]);
     }
-    FibreFit {
-        c,
-        beta,
-        self_contact: bonds.len() - along.len(),
-        interior_cuts: interior.len(),
-        error,
-        sweeps_exhausted,
-        sides,
-        short: short && n > 1,
-    }
+    sides
 }
 
 fn summarise(

@@ -766,33 +766,13 @@ fn summarise(
     resumed_from_step: Option<u64>,
     halt: Option<&Halt>,
 ) -> Summary {
-    let dt = sim.dt;
     let warning = step_warning(scene, sim);
     let h = &writer.history;
     let last = h.rows.last().expect("row at t = 0");
-    let t = h.time();
-    let fx = h.series(|r| r.force_x_pN);
-    let fy = h.series(|r| r.force_y_pN);
-    let (px, tx) = crate::measure::peak(&t, &fx);
-    let (py, ty) = crate::measure::peak(&t, &fy);
-    let max = |f: &[f64]| f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let forces = ForcePeaks::of(h);
     let done = sim.state.step;
     let (broken, broken_xl) = last.broken.unwrap_or((0, 0));
-    let counters = h
-        .columns
-        .counters
-        .iter()
-        .cloned()
-        .zip(last.counters.iter().copied())
-        .collect();
-    let non_finite = matches!(halt, Some(Halt::NonFinite(_)));
-    let mut checks = crate::measure::RunChecks::of(h, warning.is_some(), non_finite);
-    if let Some(r) = sim.relaxed.as_ref().filter(|r| !r.converged) {
-        checks.fail(format!(
-            "the relaxation did not converge in {} steps (largest force {:.3e} pN)",
-            r.steps, r.max_force_pN
-        ));
-    }
+    let checks = run_checks(h, sim, warning.is_some(), halt);
     Summary {
         engine: crate::ENGINE.to_string(),
         checks,
@@ -800,34 +780,26 @@ fn summarise(
         scene: scene.path.display().to_string(),
         threads: rayon::current_num_threads(),
         steps: done,
-        dt_ns: dt,
+        dt_ns: sim.dt,
         dt_bound_ns: sim.time_step.bound,
         dt_bound_lowest_ns: sim.bound_seen.map(|b| b.0),
         dt_bound_lowest_time_ns: sim.bound_seen.map(|b| b.1),
         step_bound: sim.time_step.kind.name().to_string(),
         dt_bound_silling_askari_ns: sim.time_step.silling_askari,
-        step_course: sim.watch.map(|w| StepCourseSummary {
-            rechecks: w.rechecks,
-            lanczos_iterations: w.lanczos_iterations,
-            dt_changes: w.changes,
-            dt_min_ns: w.dt_min,
-            dt_max_ns: w.dt_max,
-            dt_end_ns: dt,
-            largest_overrun: w.overrun.map(|o| o.0),
-        }),
+        step_course: step_course(sim),
         warning,
         setup_warnings: Vec::new(),
         simulated_ns: sim.state.t,
         wall_s: wall,
         steps_per_s: done as f64 / wall,
         ns_per_node_step: wall * 1e9 / (done.max(1) as f64 * sim.model.net.nodes() as f64),
-        peak_force_x_pN: px,
-        peak_force_x_time_ns: tx,
-        peak_force_y_pN: py,
-        peak_force_y_time_ns: ty,
+        peak_force_x_pN: forces.x.0,
+        peak_force_x_time_ns: forces.x.1,
+        peak_force_y_pN: forces.y.0,
+        peak_force_y_time_ns: forces.y.1,
         peak_smoothing_ns: crate::measure::PEAK_SMOOTHING_NS,
-        max_force_x_pN: max(&fx),
-        max_force_y_pN: max(&fy),
+        max_force_x_pN: forces.max_x,
+        max_force_y_pN: forces.max_y,
         final_force_x_pN: last.force_x_pN,
         final_force_y_pN: last.force_y_pN,
         work_end_zJ: last.work_zJ,
@@ -835,22 +807,97 @@ fn summarise(
         energy_residual_end_zJ: last.energy_residual_zJ,
         broken_bonds: broken as usize,
         broken_crosslinks: broken_xl as usize,
-        counters,
+        counters: end_counters(h),
         vtk_frames: writer.frames.len(),
         outputs: Vec::new(),
         resumed_from_step,
         timing: Timing::of(sim, wall, writer.output_s.get()),
         relax: sim.relaxed.clone(),
-        stopped: halt.map(|h| match h {
-            Halt::NonFinite(nf) => format!(
-                "non-finite force at step {} (t = {} ns), node {}, {}",
-                nf.step, nf.time, nf.node, nf.effect
-            ),
-            Halt::Stopped(reason) => format!(
-                "{reason} at step {} of {} (t = {} ns)",
-                sim.state.step, sim.time_step.steps, sim.state.t
-            ),
-        }),
+        stopped: halt.map(|h| stop_reason(h, sim)),
         derived: sim.derived(),
+    }
+}
+
+/// The effects' counters in the last row of `h`, by name.
+fn end_counters(h: &History) -> std::collections::BTreeMap<String, u64> {
+    let last = h.rows.last().expect("row at t = 0");
+    h.columns
+        .counters
+        .iter()
+        .cloned()
+        .zip(last.counters.iter().copied())
+        .collect()
+}
+
+/// The cut-plane forces of a run's history: the peaks (smoothed, [`crate::measure::peak`])
+/// and the raw largest samples.
+struct ForcePeaks {
+    /// Peak force in x and when (pN, ns).
+    x: (f64, f64),
+    /// Peak force in y and when (pN, ns).
+    y: (f64, f64),
+    max_x: f64,
+    max_y: f64,
+}
+
+impl ForcePeaks {
+    /// The peaks and largest samples of the cut-plane forces of `h`.
+    fn of(h: &History) -> Self {
+        let t = h.time();
+        let fx = h.series(|r| r.force_x_pN);
+        let fy = h.series(|r| r.force_y_pN);
+        let max = |f: &[f64]| f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        ForcePeaks {
+            x: crate::measure::peak(&t, &fx),
+            y: crate::measure::peak(&t, &fy),
+            max_x: max(&fx),
+            max_y: max(&fy),
+        }
+    }
+}
+
+/// The run's own checks on its history `h` (energy balance, step bound, finite), failed too
+/// when the relaxation before loading did not converge.
+fn run_checks(
+    h: &History,
+    sim: &Simulation,
+    step_above_bound: bool,
+    halt: Option<&Halt>,
+) -> crate::measure::RunChecks {
+    let non_finite = matches!(halt, Some(Halt::NonFinite(_)));
+    let mut checks = crate::measure::RunChecks::of(h, step_above_bound, non_finite);
+    if let Some(r) = sim.relaxed.as_ref().filter(|r| !r.converged) {
+        checks.fail(format!(
+            "the relaxation did not converge in {} steps (largest force {:.3e} pN)",
+            r.steps, r.max_force_pN
+        ));
+    }
+    checks
+}
+
+/// The step's course under the spectral bound, when the step was watched.
+fn step_course(sim: &Simulation) -> Option<StepCourseSummary> {
+    sim.watch.map(|w| StepCourseSummary {
+        rechecks: w.rechecks,
+        lanczos_iterations: w.lanczos_iterations,
+        dt_changes: w.changes,
+        dt_min_ns: w.dt_min,
+        dt_max_ns: w.dt_max,
+        dt_end_ns: sim.dt,
+        largest_overrun: w.overrun.map(|o| o.0),
+    })
+}
+
+/// Why the run stopped early, as the summary states it.
+fn stop_reason(halt: &Halt, sim: &Simulation) -> String {
+    match halt {
+        Halt::NonFinite(nf) => format!(
+            "non-finite force at step {} (t = {} ns), node {}, {}",
+            nf.step, nf.time, nf.node, nf.effect
+        ),
+        Halt::Stopped(reason) => format!(
+            "{reason} at step {} of {} (t = {} ns)",
+            sim.state.step, sim.time_step.steps, sim.state.t
+        ),
     }
 }

@@ -402,59 +402,15 @@ pub fn lammps_part(bonds: &Bonds, ctx: &Ctx, settings: &LammpsSettings) -> Resul
         return Ok(part);
     }
     let kappa = bonds.contact().map_or(0.0, |c| c.stiffness);
-    let exact = exact_laws(bonds, topo);
-    let table = match settings.bin_tolerance {
-        None => assign_types(&exact, topo),
-        Some(tol) => {
-            let floor = settings.material.bond_length_floor;
-            let binned = binned_laws(bonds, topo, ctx, floor, tol);
-            let t = assign_types(&binned, topo);
-            let exact_types = assign_types(&exact, topo).types.len();
-            part.notes.push(binning_note(
-                tol,
-                &exact,
-                &binned,
-                (exact_types, t.types.len()),
-                topo,
-                settings.positions,
-                kappa,
-            ));
-            t
-        }
-    };
+    let table = type_table(&mut part, bonds, ctx, settings, kappa);
     let TypeTable { types, bond_type } = order_by_law(table);
     let break_fixes = types.iter().filter(|t| t.rmax.is_some()).count();
-    if break_fixes > settings.max_break_types {
-        return Err(Error::Other(format!(
-            "breakage needs {break_fixes} bond types, hence {break_fixes} `fix bond/break` commands \
-             (LAMMPS breaks bonds per type, and every bond here has its own critical length); the limit \
-             is {} (--max-break-types). Each such fix loops over all bonds every step and keeps its own \
-             per-atom arrays: bin the bond coefficients (--bin-tolerance, e.g. 1e-3), export without \
-             breakage (--drop breakage), or raise the limit",
-            settings.max_break_types
-        )));
-    }
-    let mut list = String::new();
-    for (b, (&t, &(i, j))) in bond_type.iter().zip(&topo.pairs).enumerate() {
-        let _ = writeln!(list, "{} {} {} {}", b + 1, t + 1, i + 1, j + 1);
-    }
-    let mut data = DataSections {
-        counts: vec![
-            format!("{} bonds", topo.len()),
-            format!("{} bond types", types.len()),
-        ],
-        coeffs: Vec::new(),
-        topology: vec![("Bonds".into(), list)],
-    };
+    check_break_fixes(break_fixes, settings.max_break_types)?;
     // The data file always holds the harmonic coefficients (a data file others, and perinet
     // with bonds = "file", can read); with contact the deck then replaces the style by the
     // tables after read_data.
     part.styles.push("bond_style      harmonic".into());
-    let mut coeffs = String::new();
-    for (t, ty) in types.iter().enumerate() {
-        let _ = writeln!(coeffs, "{} {:?} {:?}", t + 1, ty.k, ty.r0);
-    }
-    data.coeffs.push(("Bond Coeffs # harmonic".into(), coeffs));
+    let data = data_sections(&types, &bond_type, topo);
     if bonds.contact().is_some() {
         tables(&mut part, &types, &bond_type, topo, settings, kappa)?;
     }
@@ -486,6 +442,74 @@ pub fn lammps_part(bonds: &Bonds, ctx: &Ctx, settings: &LammpsSettings) -> Resul
         ],
     );
     Ok(part)
+}
+
+/// The bond types of the export: one per bond law (each bond's own, or binned at
+/// [`LammpsSettings::bin_tolerance`], with a note in `part` on what binning changes).
+fn type_table(
+    part: &mut LammpsPart,
+    bonds: &Bonds,
+    ctx: &Ctx,
+    settings: &LammpsSettings,
+    kappa: f64,
+) -> TypeTable {
+    let topo = ctx.topo;
+    let exact = exact_laws(bonds, topo);
+    match settings.bin_tolerance {
+        None => assign_types(&exact, topo),
+        Some(tol) => {
+            let floor = settings.material.bond_length_floor;
+            let binned = binned_laws(bonds, topo, ctx, floor, tol);
+            let t = assign_types(&binned, topo);
+            let exact_types = assign_types(&exact, topo).types.len();
+            part.notes.push(binning_note(
+                tol,
+                &exact,
+                &binned,
+                (exact_types, t.types.len()),
+                topo,
+                settings.positions,
+                kappa,
+            ));
+            t
+        }
+    }
+}
+
+/// Refuses more breakable bond types (`fix bond/break` commands) than `max` allows.
+fn check_break_fixes(break_fixes: usize, max: usize) -> Result<()> {
+    if break_fixes > max {
+        return Err(Error::Other(format!(
+            "breakage needs {break_fixes} bond types, hence {break_fixes} `fix bond/break` commands \
+             (LAMMPS breaks bonds per type, and every bond here has its own critical length); the limit \
+             is {} (--max-break-types). Each such fix loops over all bonds every step and keeps its own \
+             per-atom arrays: bin the bond coefficients (--bin-tolerance, e.g. 1e-3), export without \
+             breakage (--drop breakage), or raise the limit",
+            max
+        )));
+    }
+    Ok(())
+}
+
+/// The bonds' data file sections: the counts, the bond list and the harmonic coefficients of
+/// each type.
+fn data_sections(types: &[BondType], bond_type: &[u32], topo: &Topology) -> DataSections {
+    let mut list = String::new();
+    for (b, (&t, &(i, j))) in bond_type.iter().zip(&topo.pairs).enumerate() {
+        let _ = writeln!(list, "{} {} {} {}", b + 1, t + 1, i + 1, j + 1);
+    }
+    let mut coeffs = String::new();
+    for (t, ty) in types.iter().enumerate() {
+        let _ = writeln!(coeffs, "{} {:?} {:?}", t + 1, ty.k, ty.r0);
+    }
+    DataSections {
+        counts: vec![
+            format!("{} bonds", topo.len()),
+            format!("{} bond types", types.len()),
+        ],
+        coeffs: vec![("Bond Coeffs # harmonic".into(), coeffs)],
+        topology: vec![("Bonds".into(), list)],
+    }
 }
 
 /// Renumbers types so that those with one force law (differing only in critical length or
@@ -525,14 +549,8 @@ fn tables(
     kappa: f64,
 ) -> Result<()> {
     let n = settings.bond_table_points.max(3);
-    let x = settings.positions;
-    // Shortest and longest current length of each type's bonds.
-    let mut current = vec![(f64::INFINITY, 0.0f64); types.len()];
-    for (&t, &(i, j)) in bond_type.iter().zip(&topo.pairs) {
-        let r = (x[j as usize] - x[i as usize]).norm();
-        let c = &mut current[t as usize];
-        *c = (c.0.min(r), c.1.max(r));
-    }
+    let floor = settings.material.bond_length_floor;
+    let current = current_lengths(types.len(), bond_type, topo, settings.positions);
     // After read_data: replaces harmonic (coefficients are then set again, per table).
     part.settings
         .push(format!("bond_style      table linear {n}"));
@@ -542,33 +560,8 @@ fn tables(
     let mut count = 0usize;
     while start < types.len() {
         let law = types[start];
-        let mut end = start + 1;
-        while end < types.len()
-            && types[end].k == law.k
-            && types[end].r0 == law.r0
-            && types[end].onset == law.onset
-        {
-            end += 1;
-        }
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-        for t in start..end {
-            let (a, b) = table_range(&types[t], current[t], settings.material.bond_length_floor);
-            lo = lo.min(a);
-            hi = hi.max(b);
-        }
-        let grid = Grid::new(lo, hi, law.onset.map(|o| (law.r0 + o, law.r0)), n);
-        let shortest = (start..end)
-            .map(|t| current[t].0)
-            .fold(f64::INFINITY, f64::min);
-        let covered = grid.lo <= shortest && grid.r(n - 1) >= hi * (1.0 - 1e-12);
-        if !(grid.lo > 0.0 && grid.h > 0.0 && grid.h.is_finite() && covered) {
-            return Err(Error::Other(format!(
-                "the contact branch needs a bond table for K = {:?}, r0 = {:?} from {:?} to {:?} nm \
-                 that starts above zero length and holds the bonds' current lengths ({:?} nm): a \
-                 bond of zero rest length, or too few points (--bond-table-points {n})?",
-                law.k, law.r0, lo, hi, shortest
-            )));
-        }
+        let end = same_law_end(types, start);
+        let grid = law_grid(&types[start..end], &current[start..end], floor, n)?;
         h_max = h_max.max(grid.h);
         let bonds_here = bond_type
             .iter()
@@ -597,6 +590,63 @@ fn tables(
     part.stats.push(("bond tables", count));
     part.bounds.push((super::bounds::ELASTIC_ENERGY, e_bound));
     Ok(())
+}
+
+/// Shortest and longest current length (at positions `x`) of the bonds of each of the
+/// `types` types.
+fn current_lengths(
+    types: usize,
+    bond_type: &[u32],
+    topo: &Topology,
+    x: &[Vector3<f64>],
+) -> Vec<(f64, f64)> {
+    let mut current = vec![(f64::INFINITY, 0.0f64); types];
+    for (&t, &(i, j)) in bond_type.iter().zip(&topo.pairs) {
+        let r = (x[j as usize] - x[i as usize]).norm();
+        let c = &mut current[t as usize];
+        *c = (c.0.min(r), c.1.max(r));
+    }
+    current
+}
+
+/// The end of the run of types from `start` that share its force law (K, r0, onset).
+fn same_law_end(types: &[BondType], start: usize) -> usize {
+    let law = types[start];
+    let mut end = start + 1;
+    while end < types.len()
+        && types[end].k == law.k
+        && types[end].r0 == law.r0
+        && types[end].onset == law.onset
+    {
+        end += 1;
+    }
+    end
+}
+
+/// The table grid of a run of types sharing one force law (the first's), whose bonds are
+/// now `current` long (shortest, longest per type), with `n` points: over every type's
+/// [`table_range`], the onset and r0 on grid points. Refused when it would not start above
+/// zero length or not hold the bonds' current lengths.
+fn law_grid(run: &[BondType], current: &[(f64, f64)], floor: f64, n: usize) -> Result<Grid> {
+    let law = run[0];
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for (t, &c) in run.iter().zip(current) {
+        let (a, b) = table_range(t, c, floor);
+        lo = lo.min(a);
+        hi = hi.max(b);
+    }
+    let grid = Grid::new(lo, hi, law.onset.map(|o| (law.r0 + o, law.r0)), n);
+    let shortest = current.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
+    let covered = grid.lo <= shortest && grid.r(n - 1) >= hi * (1.0 - 1e-12);
+    if !(grid.lo > 0.0 && grid.h > 0.0 && grid.h.is_finite() && covered) {
+        return Err(Error::Other(format!(
+            "the contact branch needs a bond table for K = {:?}, r0 = {:?} from {:?} to {:?} nm \
+             that starts above zero length and holds the bonds' current lengths ({:?} nm): a \
+             bond of zero rest length, or too few points (--bond-table-points {n})?",
+            law.k, law.r0, lo, hi, shortest
+        )));
+    }
+    Ok(grid)
 }
 
 #[cfg(test)]

@@ -182,6 +182,60 @@ fn atom_types(model: &Model) -> (Vec<u32>, Vec<f64>, Vec<f64>) {
 
 /// Exports a model built from `scene` (which must already be [`compatible_scene`]).
 pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Result<Export> {
+    let x = checked_positions(scene, model, opts)?;
+    let (atom_type, type_volume, masses) = atom_types(model);
+    let parts = effect_parts(scene, model, opts, x, &atom_type, &type_volume)?;
+    let warnings: Vec<String> = parts.iter().flat_map(|p| p.warnings.clone()).collect();
+    let notes: Vec<String> = parts.iter().flat_map(|p| p.notes.clone()).collect();
+    let files: Vec<(String, String)> = parts.iter().flat_map(|p| p.files.clone()).collect();
+    let data = data_file(scene, model, x, atom_type, masses, &parts);
+
+    let dt = crate::integrate::stable::choose(scene, model)?;
+    let steps = opts.steps.unwrap_or(dt.steps);
+    let history_steps = ((scene.output.history_every / dt.dt).round() as u64).max(1);
+    let deck_in = DeckInput {
+        scene,
+        model,
+        parts: &parts,
+        warnings: &warnings,
+        notes: &notes,
+        dt: dt.dt,
+        steps,
+        dump_every: opts.dump_every.unwrap_or(history_steps).max(1),
+        thermo_every: opts.thermo_every.unwrap_or(history_steps).max(1),
+        dump_bonds: opts.dump_bonds,
+    };
+    let (deck, deck_name) = match opts.deck {
+        DeckKind::Forces => (forces_deck(&deck_in), FORCES_DECK),
+        DeckKind::Run => (run_deck(&deck_in), RUN_DECK),
+    };
+    let scene = scene_text(scene, model, opts, dt.dt, steps)?;
+    Ok(Export {
+        data,
+        deck,
+        deck_name,
+        scene,
+        warnings,
+        notes,
+        files,
+        stats: ExportStats {
+            atoms: model.net.nodes(),
+            atom_types: type_volume.len(),
+            parts: parts.iter().flat_map(|p| p.stats.clone()).collect(),
+            bounds: parts.iter().flat_map(|p| p.bounds.clone()).collect(),
+            steps,
+        },
+    })
+}
+
+/// Checks that `scene` and `opts` can be exported: no effect without a LAMMPS equivalent, one
+/// position per node, a bin tolerance in (0, 0.5) and enough table points. Returns the
+/// positions to write (the reference positions unless `opts` gives others).
+fn checked_positions<'a>(
+    scene: &LoadedScene,
+    model: &'a Model,
+    opts: &'a ExportOptions,
+) -> Result<&'a [Vector3<f64>]> {
     if let Some((name, why)) = scene.effects.lammps_unsupported().first() {
         return Err(Error::Unsupported {
             path: scene.path.clone(),
@@ -221,11 +275,23 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
             });
         }
     }
-    let (atom_type, type_volume, masses) = atom_types(model);
+    Ok(x)
+}
+
+/// What each effect of `model` contributes to the export at positions `x`, in effect order;
+/// an effect's refusal (`Error::Other`) becomes `Error::Unsupported` naming the scene.
+fn effect_parts(
+    scene: &LoadedScene,
+    model: &Model,
+    opts: &ExportOptions,
+    x: &[Vector3<f64>],
+    atom_type: &[u32],
+    type_volume: &[f64],
+) -> Result<Vec<LammpsPart>> {
     let settings = LammpsSettings {
         deck: opts.deck,
-        atom_type: &atom_type,
-        type_volume: &type_volume,
+        atom_type,
+        type_volume,
         max_break_types: opts.max_break_types,
         positions: x,
         material: &scene.material,
@@ -234,7 +300,7 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
         pair_table_points: opts.pair_table_points,
     };
     let ctx = model.ctx();
-    let parts: Vec<LammpsPart> = model
+    model
         .effects
         .iter()
         .map(|e| e.lammps(&ctx, &settings))
@@ -245,48 +311,7 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
                 what,
             },
             e => e,
-        })?;
-    let warnings: Vec<String> = parts.iter().flat_map(|p| p.warnings.clone()).collect();
-    let notes: Vec<String> = parts.iter().flat_map(|p| p.notes.clone()).collect();
-    let files: Vec<(String, String)> = parts.iter().flat_map(|p| p.files.clone()).collect();
-    let data = data_file(scene, model, x, atom_type, masses, &parts);
-
-    let dt = crate::integrate::stable::choose(scene, model)?;
-    let steps = opts.steps.unwrap_or(dt.steps);
-    let history_steps = ((scene.output.history_every / dt.dt).round() as u64).max(1);
-    let deck_in = DeckInput {
-        scene,
-        model,
-        parts: &parts,
-        warnings: &warnings,
-        notes: &notes,
-        dt: dt.dt,
-        steps,
-        dump_every: opts.dump_every.unwrap_or(history_steps).max(1),
-        thermo_every: opts.thermo_every.unwrap_or(history_steps).max(1),
-        dump_bonds: opts.dump_bonds,
-    };
-    let (deck, deck_name) = match opts.deck {
-        DeckKind::Forces => (forces_deck(&deck_in), FORCES_DECK),
-        DeckKind::Run => (run_deck(&deck_in), RUN_DECK),
-    };
-    let scene = scene_text(scene, model, opts, dt.dt, steps)?;
-    Ok(Export {
-        data,
-        deck,
-        deck_name,
-        scene,
-        warnings,
-        notes,
-        files,
-        stats: ExportStats {
-            atoms: n,
-            atom_types: type_volume.len(),
-            parts: parts.iter().flat_map(|p| p.stats.clone()).collect(),
-            bounds: parts.iter().flat_map(|p| p.bounds.clone()).collect(),
-            steps,
-        },
-    })
+        })
 }
 
 /// The data file's text: the model's atoms, masses and velocities and the effects' sections.
@@ -433,9 +458,34 @@ fn group_lines(s: &mut String, name: &str, ids: &[usize]) {
 
 /// The part every deck shares: system, force field, neighbour lists, cut-plane groups.
 fn common(d: &DeckInput, kind: &str) -> String {
-    let s = &d.scene.scene;
-    let m = d.model;
     let mut o = String::new();
+    deck_header(&mut o, d, kind);
+    o.push('\n');
+    system_lines(&mut o, d);
+    o.push_str("\n# material halves by reference position (perinet's cut planes x = 0, y = 0)\n");
+    let m = d.model;
+    for (k, axis) in ["x", "y"].iter().enumerate() {
+        let neg: Vec<usize> = (0..m.net.nodes())
+            .filter(|&p| m.net.x0[p][k] < 0.0)
+            .collect();
+        group_lines(&mut o, &format!("neg{axis}"), &neg);
+        let _ = writeln!(o, "group           pos{axis} subtract all neg{axis}");
+    }
+    o.push('\n');
+    for (e, p) in m.effects.iter().zip(d.parts) {
+        let name = e.energy_column();
+        let _ = writeln!(
+            o,
+            "variable        {name} equal {}",
+            p.energy.unwrap_or("0.0")
+        );
+    }
+    o
+}
+
+/// The comment lines that open a deck of `kind`: scene, sizes, warnings and notes.
+fn deck_header(o: &mut String, d: &DeckInput, kind: &str) {
+    let s = &d.scene.scene;
     let _ = writeln!(o, "# perinet export-lammps: {} deck", kind);
     let _ = writeln!(o, "# scene: {} ({})", d.scene.path.display(), s.title);
     let counts: Vec<String> = d
@@ -447,7 +497,7 @@ fn common(d: &DeckInput, kind: &str) -> String {
     let _ = writeln!(
         o,
         "# {} atoms{}; units nano (nm, ns, ag, pN, zJ)",
-        m.net.nodes(),
+        d.model.net.nodes(),
         counts.iter().map(|c| format!(", {c}")).collect::<String>()
     );
     let _ = writeln!(
@@ -460,7 +510,11 @@ fn common(d: &DeckInput, kind: &str) -> String {
     for n in d.notes {
         let _ = writeln!(o, "# NOTE: {n}");
     }
-    o.push('\n');
+}
+
+/// The system and force field: units and styles, `read_data` and the effects' settings,
+/// neighbour lists and the ghost cutoff.
+fn system_lines(o: &mut String, d: &DeckInput) {
     o.push_str("units           nano\natom_style      molecular\nboundary        s s s\nnewton          on\natom_modify     map array sort 0 0.0\n");
     for p in d.parts {
         for l in &p.styles {
@@ -496,24 +550,6 @@ fn common(d: &DeckInput, kind: &str) -> String {
     // Ghost atoms must reach every term's partners.
     let reach = d.parts.iter().map(|p| p.ghost_reach).fold(2.0f64, f64::max);
     let _ = writeln!(o, "comm_modify     cutoff {reach:?}");
-    o.push_str("\n# material halves by reference position (perinet's cut planes x = 0, y = 0)\n");
-    for (k, axis) in ["x", "y"].iter().enumerate() {
-        let neg: Vec<usize> = (0..m.net.nodes())
-            .filter(|&p| m.net.x0[p][k] < 0.0)
-            .collect();
-        group_lines(&mut o, &format!("neg{axis}"), &neg);
-        let _ = writeln!(o, "group           pos{axis} subtract all neg{axis}");
-    }
-    o.push('\n');
-    for (e, p) in m.effects.iter().zip(d.parts) {
-        let name = e.energy_column();
-        let _ = writeln!(
-            o,
-            "variable        {name} equal {}",
-            p.energy.unwrap_or("0.0")
-        );
-    }
-    o
 }
 
 /// The effects' energy variables, e.g. `v_elastic_zJ v_vdw_zJ`.
