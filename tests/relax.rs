@@ -25,7 +25,11 @@ fn fire_brings_the_network_to_rest_with_the_grips_held() {
     let x0 = sim.state.x.clone();
     let f0 = sim.state.f.iter().map(|f| f.amax()).fold(0.0, f64::max);
     let e0: f64 = sim.model.energies(&x0).iter().sum();
-    let (r, csv) = perinet::integrate::relax::relax(&mut sim, ls.relax.as_ref().unwrap());
+    let (r, csv) = perinet::integrate::relax::relax(
+        &mut sim,
+        ls.relax.as_ref().unwrap(),
+        ls.loading.grip_width,
+    );
     eprintln!("{r:?}");
     assert!(r.converged, "{r:?}");
     assert!(
@@ -106,4 +110,38 @@ fn without_relax_nothing_is_relaxed() {
     .unwrap();
     assert!(s.relax.is_none());
     assert!(!dir.path().join("relax.csv").exists());
+}
+
+/// `hold = "faces"` (the default) holds the faces the loading leaves free along their
+/// normals while the mat relaxes, and releases them when the loading starts; `hold =
+/// "grips"` leaves them free.
+#[test]
+fn free_faces_are_held_while_relaxing_and_released_for_loading() {
+    for (hold, held) in [("faces", true), ("grips", false)] {
+        let ls = common::scene(&scene(&format!(
+            "[relax]\nforce_tolerance = 0.01\nmax_steps = 100000\nhold = \"{hold}\"\n"
+        )));
+        let mut sim = perinet::integrate::Simulation::from_scene(&ls).unwrap();
+        let x0 = sim.state.x.clone();
+        let [lo, hi] = sim.model.net.bounds;
+        let w = ls.loading.grip_width;
+        let face: Vec<usize> = (0..x0.len())
+            .filter(|&p| x0[p].y <= lo.y + w || x0[p].y >= hi.y - w)
+            .collect();
+        assert!(face.len() > 10, "{} nodes on the free faces", face.len());
+        let before = sim.inv_mass().to_vec();
+        let (r, _) = perinet::integrate::relax::relax(&mut sim, ls.relax.as_ref().unwrap(), w);
+        assert!(r.converged, "{hold}: {r:?}");
+        let moved = face
+            .iter()
+            .map(|&p| (sim.state.x[p].y - x0[p].y).abs())
+            .fold(0.0, f64::max);
+        if held {
+            assert_eq!(moved, 0.0, "a node on a free face moved along y");
+        } else {
+            assert!(moved > 1e-6, "the free faces did not move ({moved} nm)");
+        }
+        // Released for the loading: the inverse masses are the scene's again.
+        assert_eq!(sim.inv_mass(), &before[..]);
+    }
 }

@@ -598,7 +598,7 @@ fn run_in_pool(
         }
         None => {
             if let Some(r) = &scene.relax {
-                let (done, csv) = super::relax::relax(&mut sim, r);
+                let (done, csv) = super::relax::relax(&mut sim, r, scene.loading.grip_width);
                 atomic::write(&opts.out.join("relax.csv"), csv.as_bytes())?;
                 sim.relaxed = Some(done);
             }

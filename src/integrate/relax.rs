@@ -2,7 +2,8 @@
 //! adhesion before anyone pulls it, so a generated network (whose fibres the generator laid
 //! down without regard to vdW) can be brought there first. FIRE (Bitzek et al., PRL 97,
 //! 170201, 2006): velocity-Verlet dynamics whose velocity is turned towards the force and
-//! which stops whenever it climbs (power F·v < 0), with the grips held where they are. Bonds
+//! which stops whenever it climbs (power F·v < 0), with the grips held where they are and (by
+//! default, `hold = "faces"`) the faces the loading leaves free held along their normals. Bonds
 //! may break on the way; what they release is booked as in a run. The loading run then starts
 //! from the relaxed positions with the scene's initial velocities.
 //!
@@ -35,6 +36,23 @@ pub struct Relax {
     /// summary, and the run fails its checks).
     #[serde(default = "d_max_steps")]
     pub max_steps: u64,
+    /// What holds the mat while it relaxes (docs/physics.md, "Relaxation before loading").
+    #[serde(default)]
+    pub hold: RelaxHold,
+}
+
+/// What holds the network during the relaxation.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RelaxHold {
+    /// The scene's grips only: faces the loading leaves free are free (a uniaxial mat then
+    /// contracts under its own adhesion with no equilibrium in reach).
+    Grips,
+    /// Every face, as on the collector a mat is deposited on: the nodes within
+    /// `loading.grip_width` of a face the loading leaves free are held along that face's
+    /// normal too, and released when the loading starts.
+    #[default]
+    Faces,
 }
 
 fn d_method() -> RelaxMethod {
@@ -103,8 +121,13 @@ fn max_free_force(f: &[Vector3<f64>], inv_mass: &[Vector3<f64>]) -> f64 {
 /// Relaxes the simulation's state in place (its time step is the largest FIRE step), and
 /// returns the summary and the text of `relax.csv`. The run's own state (velocities, time,
 /// integrals) is reset for loading afterwards.
-pub fn relax(sim: &mut Simulation, section: &Relax) -> (RelaxSummary, String) {
+/// `grip_width` (nm) is the loading's, the width of the faces `hold = "faces"` holds.
+pub fn relax(sim: &mut Simulation, section: &Relax, grip_width: f64) -> (RelaxSummary, String) {
     let started = std::time::Instant::now();
+    let loading_inv_mass = sim.inv_mass.clone();
+    if section.hold == RelaxHold::Faces {
+        hold_free_faces(sim, grip_width);
+    }
     let dt_max = sim.dt;
     let mut dt = 0.5 * dt_max;
     let mut alpha = ALPHA_START;
@@ -143,15 +166,41 @@ pub fn relax(sim: &mut Simulation, section: &Relax) -> (RelaxSummary, String) {
         broken_bonds: broken(sim) - broken_start,
         wall_s: started.elapsed().as_secs_f64(),
     };
+    sim.inv_mass = loading_inv_mass;
     sim.start_loading();
     (summary, csv)
+}
+
+/// Holds the normal component of the nodes within the grip width of every face the loading
+/// leaves free (with no loading, of all four side faces).
+fn hold_free_faces(sim: &mut Simulation, w: f64) {
+    let net = &sim.model.net;
+    let loaded = sim
+        .model
+        .load
+        .grips
+        .as_ref()
+        .map_or([false, false], |g| g.loaded);
+    let [lo, hi] = net.bounds;
+    for (p, w_p) in net.x0.iter().zip(sim.inv_mass.iter_mut()) {
+        for k in (0..2).filter(|&k| !loaded[k]) {
+            if p[k] <= lo[k] + w || p[k] >= hi[k] - w {
+                w_p[k] = 0.0;
+            }
+        }
+    }
 }
 
 /// One FIRE velocity update: turn v towards F by α, speed up after N_MIN downhill steps,
 /// stop and slow down on an uphill one.
 fn fire_mix(sim: &mut Simulation, dt: &mut f64, alpha: &mut f64, positive: &mut u32, dt_max: f64) {
-    // Only the free components take part: the grips' are held (zero velocity).
-    let free = &sim.model.load.free;
+    // Only the free components take part: the held ones keep zero velocity.
+    let free: Vec<Vector3<f64>> = sim
+        .inv_mass
+        .iter()
+        .map(|w| w.map(|w| if w > 0.0 { 1.0 } else { 0.0 }))
+        .collect();
+    let free = &free;
     let (f, v) = (&sim.state.f, &sim.state.v);
     let (power, vv, ff) = f
         .par_iter()

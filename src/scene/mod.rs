@@ -13,7 +13,7 @@ pub use crate::effects::contact::Contact;
 pub use crate::effects::crosslinks::{Crosslinks, DrawPer, NegativeDraw};
 pub use crate::effects::vdw::{BondedPairs, VdwSection};
 pub use crate::effects::Sections as Effects;
-pub use crate::integrate::relax::{Relax, RelaxMethod};
+pub use crate::integrate::relax::{Relax, RelaxHold, RelaxMethod};
 pub use crate::loading::{GripConstraint, InitialVelocity, LoadMode, Loading};
 pub use crate::material::{Influence, Material, Micromodulus};
 pub use crate::network::generate::{Family, Generate};
