@@ -128,6 +128,12 @@ pub fn relax(sim: &mut Simulation, section: &Relax, grip_width: f64) -> (RelaxSu
     if section.hold == RelaxHold::Faces {
         hold_free_faces(sim, grip_width);
     }
+    // What moves while relaxing (1) and what is held (0), from the inverse masses.
+    let free: Vec<Vector3<f64>> = sim
+        .inv_mass
+        .iter()
+        .map(|w| w.map(|w| if w > 0.0 { 1.0 } else { 0.0 }))
+        .collect();
     let dt_max = sim.dt;
     let mut dt = 0.5 * dt_max;
     let mut alpha = ALPHA_START;
@@ -141,7 +147,7 @@ pub fn relax(sim: &mut Simulation, section: &Relax, grip_width: f64) -> (RelaxSu
     let mut steps = 0;
     let mut fmax = max_free_force(&sim.state.f, sim.inv_mass());
     while steps < section.max_steps && fmax >= section.force_tolerance {
-        fire_mix(sim, &mut dt, &mut alpha, &mut positive, dt_max);
+        fire_mix(sim, &free, &mut dt, &mut alpha, &mut positive, dt_max);
         sim.verlet(dt);
         steps += 1;
         fmax = max_free_force(&sim.state.f, sim.inv_mass());
@@ -193,14 +199,16 @@ fn hold_free_faces(sim: &mut Simulation, w: f64) {
 
 /// One FIRE velocity update: turn v towards F by α, speed up after N_MIN downhill steps,
 /// stop and slow down on an uphill one.
-fn fire_mix(sim: &mut Simulation, dt: &mut f64, alpha: &mut f64, positive: &mut u32, dt_max: f64) {
-    // Only the free components take part: the held ones keep zero velocity.
-    let free: Vec<Vector3<f64>> = sim
-        .inv_mass
-        .iter()
-        .map(|w| w.map(|w| if w > 0.0 { 1.0 } else { 0.0 }))
-        .collect();
-    let free = &free;
+///
+/// Only the `free` components (1 free, 0 held) take part: the held ones keep zero velocity.
+fn fire_mix(
+    sim: &mut Simulation,
+    free: &[Vector3<f64>],
+    dt: &mut f64,
+    alpha: &mut f64,
+    positive: &mut u32,
+    dt_max: f64,
+) {
     let (f, v) = (&sim.state.f, &sim.state.v);
     let (power, vv, ff) = f
         .par_iter()
