@@ -71,9 +71,6 @@ pub struct StepWatch {
     /// The Silling–Askari bound at the last recheck: a pair change that lowers it by more
     /// than [`EARLY_RECHECK`] brings the next recheck forward.
     pub gershgorin: f64,
-    /// The last estimate and the time it was made (ns).
-    pub last: spectral::Estimate,
-    pub last_t: f64,
     pub rechecks: u64,
     pub lanczos_iterations: u64,
     /// Times the step changed, and its range (ns).
@@ -83,6 +80,13 @@ pub struct StepWatch {
     /// The largest overrun: a step above the bound a recheck found at its end (the bound fell
     /// between rechecks), as (dt / bound, bound, t).
     pub overrun: Option<(f64, f64, f64)>,
+}
+
+/// Keeps the lowest bound met and when (ns).
+fn note_bound(seen: &mut Option<(f64, f64)>, b: f64, t: f64) {
+    if seen.is_none_or(|(lowest, _)| b < lowest) {
+        *seen = Some((b, t));
+    }
 }
 
 /// A pair change that lowers the Silling–Askari bound by more than this fraction since the
@@ -109,8 +113,6 @@ impl Simulation {
             anchor_t: 0.0,
             next: time_step.recheck_every,
             gershgorin: time_step.silling_askari.unwrap_or(f64::INFINITY),
-            last: e,
-            last_t: 0.0,
             rechecks: 0,
             lanczos_iterations: e.iterations as u64,
             changes: 0,
@@ -173,11 +175,7 @@ impl Simulation {
                             w.next = w.next.min(state.step + 1);
                         }
                     }
-                    None => {
-                        if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
-                            self.bound_seen = Some((b, state.t));
-                        }
-                    }
+                    None => note_bound(&mut self.bound_seen, b, state.t),
                 }
             }
         }
@@ -201,15 +199,11 @@ impl Simulation {
         let (t, dt) = (self.state.t, self.dt);
         w.next = self.state.step + self.time_step.recheck_every;
         w.gershgorin = gershgorin;
-        w.last = e;
-        w.last_t = t;
         w.rechecks += 1;
         w.lanczos_iterations += e.iterations as u64;
         let b = e.bound_ns;
         if b.is_finite() {
-            if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
-                self.bound_seen = Some((b, t));
-            }
+            note_bound(&mut self.bound_seen, b, t);
             if !start && dt > b && w.overrun.is_none_or(|(r, _, _)| dt / b > r) {
                 w.overrun = Some((dt / b, b, t));
             }
@@ -251,11 +245,6 @@ impl Simulation {
         self.clock.measure_s += t.elapsed().as_secs_f64();
     }
 
-    /// The spectral stable-step estimate at the current positions.
-    pub fn spectral_estimate(&self) -> spectral::Estimate {
-        spectral::estimate(&self.model, &self.state.x, &self.inv_mass)
-    }
-
     /// Per-component inverse mass (zero on prescribed components).
     pub fn inv_mass(&self) -> &[Vector3<f64>] {
         &self.inv_mass
@@ -281,9 +270,7 @@ impl Simulation {
         if self.watch.is_some() {
             self.recheck(true);
         } else if let Some((b, _)) = stable::bound_at(&self.model, &self.state.x) {
-            if self.bound_seen.is_none_or(|(seen, _)| b < seen) {
-                self.bound_seen = Some((b, 0.0));
-            }
+            note_bound(&mut self.bound_seen, b, 0.0);
         }
         self.work = Trapezoid::default();
         self.grip_work = Trapezoid::default();

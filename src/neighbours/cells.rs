@@ -189,11 +189,6 @@ impl CellList {
     /// (a superset of the nodes within the radius of p), row of cells by row.
     #[inline]
     pub fn around(&self, p: &Vector3<f64>, mut visit: impl FnMut(u32)) {
-        self.around_sorted(p, |k| visit(self.order[k]));
-    }
-
-    #[inline]
-    pub fn around_sorted(&self, p: &Vector3<f64>, mut visit: impl FnMut(usize)) {
         let c = self.coords(p);
         let n = self.reach;
         let range = |k: usize| c[k].saturating_sub(n)..=(c[k] + n).min(self.top[k]);
@@ -208,8 +203,8 @@ impl CellList {
                 let cells = &self.keys[a as usize..b as usize];
                 let first = a as usize + cells.partition_point(|&k| k & MAX_COORD < x_lo);
                 let last = a as usize + cells.partition_point(|&k| k & MAX_COORD <= x_hi);
-                for k in self.start[first] as usize..self.start[last] as usize {
-                    visit(k);
+                for &j in &self.order[self.start[first] as usize..self.start[last] as usize] {
+                    visit(j);
                 }
             }
         }
