@@ -27,17 +27,36 @@ pub struct CellList {
     /// search visits (the radius in cells, rounded up).
     inv: f64,
     reach: u64,
-    /// Node indices sorted by cell key, increasing within a cell.
+    /// Node indices sorted by cell key, increasing within a cell, with their positions and
+    /// labels in the same order: a search then reads its candidates' data in runs, not
+    /// scattered over the node arrays.
     order: Vec<u32>,
+    pos: Vec<Vector3<f64>>,
+    label: Vec<u32>,
     /// The occupied cells in increasing key, each with the start of its nodes in `order`,
     /// and one more start (the end).
     keys: Vec<u64>,
     start: Vec<u32>,
     /// Largest cell coordinate of any node, per axis (searches clamp to it).
     top: [u64; 3],
-    /// Each occupied row of cells (fixed y, z) and its run of cells in `keys`.
-    rows: RowIndex,
+    /// Where the searched cells' nodes lie in `order`.
+    runs: Runs,
 }
+
+/// How a search finds the nodes of a run of cells along x: a dense table of every cell of the
+/// box while that is small against the nodes (a thin network, the common case: two lookups),
+/// else the occupied cells' keys searched row by row (debris spread over a box far larger
+/// than the specimen).
+enum Runs {
+    /// `first[c]`: the start in `order` of cell c's nodes, c = (z ny + y) nx + x, with one
+    /// more entry (the end).
+    Dense { nx: u64, ny: u64, first: Vec<u32> },
+    /// Each occupied row of cells (fixed y, z) and its run of cells in `keys`.
+    Sparse(RowIndex),
+}
+
+/// Cells per node up to which [`Runs::Dense`] is used.
+const DENSE_CELLS_PER_NODE: u64 = 16;
 
 /// Where a row of cells (fixed y, z) has its run of cells in `keys`: a table over every
 /// (y, z) of the box while that is small against the nodes (a thin network, the common
@@ -75,8 +94,9 @@ fn row_key(y: u64, z: u64) -> u64 {
 }
 
 impl CellList {
-    /// Bins `x` into cells of about `radius / split` width, for searches within `radius`.
-    pub fn new(x: &[Vector3<f64>], radius: f64, split: usize) -> Self {
+    /// Bins `x` (each point with its `label`) into cells of about `radius / split` width, for
+    /// searches within `radius`.
+    pub fn new(x: &[Vector3<f64>], label: &[u32], radius: f64, split: usize) -> Self {
         let (lo, hi) = x
             .par_iter()
             .fold(
@@ -114,12 +134,14 @@ impl CellList {
             inv,
             reach: (radius * inv).ceil().max(1.0) as u64,
             order: Vec::new(),
+            pos: Vec::new(),
+            label: Vec::new(),
             keys: Vec::new(),
             start: Vec::new(),
             top: [0; 3],
-            rows: RowIndex::Map(FxHashMap::default()),
+            runs: Runs::Sparse(RowIndex::Map(FxHashMap::default())),
         };
-        list.sort(x);
+        list.sort(x, label);
         list
     }
 
@@ -130,7 +152,7 @@ impl CellList {
     }
 
     /// Sorts the nodes by cell key and indexes the occupied cells and rows.
-    fn sort(&mut self, x: &[Vector3<f64>]) {
+    fn sort(&mut self, x: &[Vector3<f64>], label: &[u32]) {
         let mut keyed: Vec<(u64, u32)> = x
             .par_iter()
             .with_min_len(4096)
@@ -139,6 +161,8 @@ impl CellList {
             .collect();
         keyed.par_sort_unstable();
         self.order = keyed.iter().map(|e| e.1).collect();
+        self.pos = self.order.par_iter().map(|&i| x[i as usize]).collect();
+        self.label = self.order.par_iter().map(|&i| label[i as usize]).collect();
         let (mut keys, mut start) = (Vec::new(), Vec::new());
         for (i, &(k, _)) in keyed.iter().enumerate() {
             if keys.last() != Some(&k) {
@@ -154,74 +178,147 @@ impl CellList {
                 top[a] = top[a].max(c[a]);
             }
         }
-        let (ny, nz) = (top[1] + 1, top[2] + 1);
-        let table = ny
-            .checked_mul(nz)
-            .filter(|&r| r <= TABLE_ROWS_PER_NODE * x.len() as u64 + 1024);
-        let mut runs = Vec::new();
-        let mut a = 0;
-        while a < keys.len() {
-            let row = keys[a] >> BITS;
-            let mut b = a + 1;
-            while b < keys.len() && keys[b] >> BITS == row {
-                b += 1;
-            }
-            runs.push((row, (a as u32, b as u32)));
-            a = b;
-        }
-        self.rows = match table {
-            Some(rows) => {
-                let mut t = vec![(0u32, 0u32); rows as usize];
-                for (row, run) in runs {
-                    let (y, z) = (row & MAX_COORD, row >> BITS);
-                    t[(z * ny + y) as usize] = run;
+        let (nx, ny, nz) = (top[0] + 1, top[1] + 1, top[2] + 1);
+        let dense = nx
+            .checked_mul(ny)
+            .and_then(|r| r.checked_mul(nz))
+            .filter(|&c| c <= DENSE_CELLS_PER_NODE * x.len() as u64 + 4096);
+        self.runs = match dense {
+            Some(cells) => {
+                // Node runs of consecutive cells: cell c's nodes start where the first
+                // occupied cell at or after c starts.
+                let mut first = vec![0u32; cells as usize + 1];
+                let mut c = 0usize;
+                for (&k, &st) in keys.iter().zip(&start) {
+                    let d = (((k >> (2 * BITS)) * ny + ((k >> BITS) & MAX_COORD)) * nx
+                        + (k & MAX_COORD)) as usize;
+                    while c <= d {
+                        first[c] = st;
+                        c += 1;
+                    }
                 }
-                RowIndex::Table { ny, runs: t }
+                let end = keyed.len() as u32;
+                first[c..].fill(end);
+                Runs::Dense { nx, ny, first }
             }
-            None => RowIndex::Map(runs.into_iter().collect()),
+            None => Runs::Sparse(row_index(&keys, ny, nz, x.len())),
         };
         self.top = top;
         self.keys = keys;
         self.start = start;
     }
 
-    /// Calls `visit(j)` for every node j in the cells within the search radius of `p`'s cell
-    /// (a superset of the nodes within the radius of p), row of cells by row.
+    /// Calls `visit(range)` with runs of positions in the sorted order (`order`, `pos`,
+    /// `label`) that together hold every node in the cells within the search radius of
+    /// `p`'s cell (a superset of the nodes within the radius of p), row of cells by row.
     #[inline]
-    pub fn around(&self, p: &Vector3<f64>, mut visit: impl FnMut(u32)) {
-        let c = self.coords(p);
+    pub fn around(&self, p: &Vector3<f64>, visit: impl FnMut(std::ops::Range<usize>)) {
+        self.around_cell(self.coords(p), visit)
+    }
+
+    /// The faces (low, high) per axis of the block of cells a search from the cell with key
+    /// `k` visits (unclamped: no node lies beyond a clamped face).
+    fn block_edges(&self, k: u64) -> [(f64, f64); 3] {
+        let c = [k & MAX_COORD, (k >> BITS) & MAX_COORD, k >> (2 * BITS)];
+        let w = 1.0 / self.inv;
+        [0, 1, 2].map(|d| {
+            let lo = c[d] as f64 - self.reach as f64;
+            let hi = (c[d] + self.reach + 1) as f64;
+            (self.lo[d] + lo * w, self.lo[d] + hi * w)
+        })
+    }
+
+    /// As [`Self::around`], for the cell with coordinates `c`.
+    #[inline]
+    fn around_cell(&self, c: [u64; 3], mut visit: impl FnMut(std::ops::Range<usize>)) {
         let n = self.reach;
         let range = |k: usize| c[k].saturating_sub(n)..=(c[k] + n).min(self.top[k]);
-        let (x_lo, x_hi) = (c[0].saturating_sub(n), c[0] + n);
-        for z in range(2) {
-            for y in range(1) {
-                let Some((a, b)) = self.rows.get(y, z) else {
-                    continue;
-                };
-                // The row's cells are in increasing x: those from x_lo to x_hi are one run
-                // of cells, and so one contiguous run of nodes.
-                let cells = &self.keys[a as usize..b as usize];
-                let first = a as usize + cells.partition_point(|&k| k & MAX_COORD < x_lo);
-                let last = a as usize + cells.partition_point(|&k| k & MAX_COORD <= x_hi);
-                for &j in &self.order[self.start[first] as usize..self.start[last] as usize] {
-                    visit(j);
+        let x_lo = c[0].saturating_sub(n);
+        match &self.runs {
+            Runs::Dense { nx, ny, first } => {
+                let x_hi = (c[0] + n).min(self.top[0]);
+                if x_lo > x_hi {
+                    return;
+                }
+                for z in range(2) {
+                    for y in range(1) {
+                        let base = (z * ny + y) * nx;
+                        let (a, b) = (
+                            first[(base + x_lo) as usize],
+                            first[(base + x_hi + 1) as usize],
+                        );
+                        if a < b {
+                            visit(a as usize..b as usize);
+                        }
+                    }
+                }
+            }
+            Runs::Sparse(rows) => {
+                let x_hi = c[0] + n;
+                for z in range(2) {
+                    for y in range(1) {
+                        let Some((a, b)) = rows.get(y, z) else {
+                            continue;
+                        };
+                        // The row's cells are in increasing x: those from x_lo to x_hi are
+                        // one run of cells, and so one contiguous run of nodes.
+                        let cells = &self.keys[a as usize..b as usize];
+                        let first = a as usize + cells.partition_point(|&k| k & MAX_COORD < x_lo);
+                        let last = a as usize + cells.partition_point(|&k| k & MAX_COORD <= x_hi);
+                        let (s, e) = (self.start[first] as usize, self.start[last] as usize);
+                        if s < e {
+                            visit(s..e);
+                        }
+                    }
                 }
             }
         }
     }
 }
 
+/// The row index of the occupied cells `keys` (sorted) in a box of ny × nz rows.
+fn row_index(keys: &[u64], ny: u64, nz: u64, nodes: usize) -> RowIndex {
+    let table = ny
+        .checked_mul(nz)
+        .filter(|&r| r <= TABLE_ROWS_PER_NODE * nodes as u64 + 1024);
+    let mut runs = Vec::new();
+    let mut a = 0;
+    while a < keys.len() {
+        let row = keys[a] >> BITS;
+        let mut b = a + 1;
+        while b < keys.len() && keys[b] >> BITS == row {
+            b += 1;
+        }
+        runs.push((row, (a as u32, b as u32)));
+        a = b;
+    }
+    match table {
+        Some(rows) => {
+            let mut t = vec![(0u32, 0u32); rows as usize];
+            for (row, run) in runs {
+                let (y, z) = (row & MAX_COORD, row >> BITS);
+                t[(z * ny + y) as usize] = run;
+            }
+            RowIndex::Table { ny, runs: t }
+        }
+        None => RowIndex::Map(runs.into_iter().collect()),
+    }
+}
+
 /// A Verlet list in CSR form: node i's entries are `nbr[off[i]..off[i+1]]` (increasing), each
-/// with its `tag`.
+/// with its `tag`; and per node its `clear`ance, a lower bound on its distance to every node
+/// of another fibre not in its row (at least the search radius, up to the distance to the
+/// edge of the block of cells searched).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Rows {
     pub off: Vec<u32>,
     pub nbr: Vec<u32>,
     pub tag: Vec<u32>,
+    pub clear: Vec<f64>,
 }
 
-/// Nodes per task of the parallel search: each task fills its own buffers, concatenated in
-/// node order afterwards.
+/// Nodes per task of the parallel search (about: a task takes whole cells): each task fills
+/// its own buffers, placed in node order afterwards.
 const CHUNK: usize = 512;
 
 /// Cells per search radius. With cells half the radius wide a search visits 5 × 5 cells per
@@ -229,30 +326,66 @@ const CHUNK: usize = 512;
 /// (3 × 3): about half the candidates to test.
 const SPLIT: usize = 2;
 
-/// One node's row: the nodes j of other fibres within `reach` of node i, each with the tag
-/// `keep(i, j)` gives it (None drops the pair), in increasing j (the same for any cell grid).
-#[inline]
-fn search_row(
-    cells: &CellList,
-    x: &[Vector3<f64>],
-    fibre: &[u32],
+/// The rows of the nodes of one task's cells, in the cells' order: (node, row length,
+/// clearance) and the rows' entries (neighbour, tag) one after another.
+type Part = (Vec<(u32, u32, f64)>, Vec<(u32, u32)>);
+
+/// Margin (nm) taken off the distance to a searched block's edge, for the rounding of the
+/// cell coordinates.
+const EDGE_MARGIN: f64 = 1e-9;
+
+/// The rows of the nodes in cells `cells` (indices into `keys`). The nodes of one cell share
+/// its block of candidate cells, found once. Each row is the nodes j of other fibres within
+/// `reach` of node i, with the tag `keep(i, j)` gives them (None drops the pair), in
+/// increasing j: the summation order, and so every bit of the forces, is then independent of
+/// the cell grid (and so of the skin that sizes it) and of the threads.
+fn search_cells(
+    list: &CellList,
+    cells: std::ops::Range<usize>,
     r2: f64,
-    i: usize,
     keep: &impl Fn(usize, u32) -> Option<u32>,
-    row: &mut Vec<(u32, u32)>,
-) {
-    let (xi, fi) = (x[i], fibre[i]);
-    row.clear();
-    cells.around(&xi, |j| {
-        if fibre[j as usize] != fi && (x[j as usize] - xi).norm_squared() <= r2 {
-            if let Some(t) = keep(i, j) {
-                row.push((j, t));
+) -> Part {
+    let (mut heads, mut entries) = (Vec::new(), Vec::new());
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    for c in cells {
+        let k = list.keys[c];
+        runs.clear();
+        list.around_cell(
+            [k & MAX_COORD, (k >> BITS) & MAX_COORD, k >> (2 * BITS)],
+            |r| runs.push(r),
+        );
+        let edges = list.block_edges(k);
+        for a in list.start[c] as usize..list.start[c + 1] as usize {
+            let (i, xi, fi) = (list.order[a], list.pos[a], list.label[a]);
+            let from = entries.len();
+            // Nearest node of another fibre beyond the radius (squared), in the block.
+            let mut out2 = f64::INFINITY;
+            for run in &runs {
+                let (pos, label) = (&list.pos[run.clone()], &list.label[run.clone()]);
+                for ((p, &f), &j) in pos.iter().zip(label).zip(&list.order[run.clone()]) {
+                    if f == fi {
+                        continue;
+                    }
+                    let d2 = (p - xi).norm_squared();
+                    if d2 <= r2 {
+                        if let Some(t) = keep(i as usize, j) {
+                            entries.push((j, t));
+                        }
+                    } else {
+                        out2 = out2.min(d2);
+                    }
+                }
             }
+            entries[from..].sort_unstable_by_key(|e| e.0);
+            // Every node outside the block is at least as far as the block's nearest face.
+            let edge = (0..3)
+                .map(|d| (xi[d] - edges[d].0).min(edges[d].1 - xi[d]))
+                .fold(f64::INFINITY, f64::min)
+                - EDGE_MARGIN;
+            heads.push((i, (entries.len() - from) as u32, out2.sqrt().min(edge)));
         }
-    });
-    // Increasing j: the summation order, and so every bit of the forces, is then independent
-    // of the cell grid (and so of the skin that sizes it).
-    row.sort_unstable_by_key(|e| e.0);
+    }
+    (heads, entries)
 }
 
 /// For every node i, the nodes j of other fibres with |x_j − x_i| ≤ `reach`, each with the
@@ -264,41 +397,56 @@ pub fn pairs_within(
     reach: f64,
     keep: impl Fn(usize, u32) -> Option<u32> + Sync,
 ) -> Rows {
-    let cells = CellList::new(x, reach, SPLIT);
+    let list = CellList::new(x, fibre, reach, SPLIT);
     let r2 = reach * reach;
     let n = x.len();
-    let parts: Vec<(Vec<u32>, Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|c| {
-            let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
-            let mut counts = Vec::with_capacity(nodes.len());
-            let mut row: Vec<(u32, u32)> = Vec::new();
-            let (mut nbr, mut tag) = (Vec::new(), Vec::new());
-            for i in nodes {
-                search_row(&cells, x, fibre, r2, i, &keep, &mut row);
-                counts.push(row.len() as u32);
-                nbr.extend(row.iter().map(|e| e.0));
-                tag.extend(row.iter().map(|e| e.1));
-            }
-            (counts, nbr, tag)
-        })
-        .collect();
-    let total: usize = parts.iter().map(|p| p.1.len()).sum();
-    let mut rows = Rows {
-        off: Vec::with_capacity(n + 1),
-        nbr: Vec::with_capacity(total),
-        tag: Vec::with_capacity(total),
-    };
-    rows.off.push(0);
-    for (counts, nbr, tag) in parts {
-        for c in counts {
-            let last = *rows.off.last().expect("starts at 0");
-            rows.off.push(last + c);
+    // Tasks of whole cells, about CHUNK nodes each.
+    let mut bounds = vec![0usize];
+    for c in 0..list.keys.len() {
+        if (list.start[c + 1] - list.start[*bounds.last().expect("starts at 0")]) as usize >= CHUNK
+        {
+            bounds.push(c + 1);
         }
-        rows.nbr.extend(nbr);
-        rows.tag.extend(tag);
     }
-    rows
+    if *bounds.last().expect("starts at 0") != list.keys.len() {
+        bounds.push(list.keys.len());
+    }
+    let parts: Vec<Part> = bounds
+        .par_windows(2)
+        .map(|w| search_cells(&list, w[0]..w[1], r2, &keep))
+        .collect();
+    let mut len = vec![0u32; n];
+    let mut clear = vec![0.0; n];
+    for (heads, _) in &parts {
+        for &(i, l, c) in heads {
+            len[i as usize] = l;
+            clear[i as usize] = c;
+        }
+    }
+    let mut off = Vec::with_capacity(n + 1);
+    off.push(0u32);
+    for l in &len {
+        off.push(off.last().expect("starts at 0") + l);
+    }
+    let total = *off.last().expect("starts at 0") as usize;
+    let (mut nbr, mut tag) = (vec![0u32; total], vec![0u32; total]);
+    for (heads, entries) in &parts {
+        let mut e = 0;
+        for &(i, l, _) in heads {
+            let at = off[i as usize] as usize;
+            for (k, &(j, t)) in entries[e..e + l as usize].iter().enumerate() {
+                nbr[at + k] = j;
+                tag[at + k] = t;
+            }
+            e += l as usize;
+        }
+    }
+    Rows {
+        off,
+        nbr,
+        tag,
+        clear,
+    }
 }
 
 #[cfg(test)]
