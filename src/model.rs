@@ -341,6 +341,20 @@ impl Model {
         changed
     }
 
+    /// The nodes at which the last force evaluation's upkeep changed interacting pairs
+    /// without changing them everywhere (see [`crate::effects::Effect::changed_nodes`]),
+    /// increasing.
+    pub fn changed_nodes(&self) -> Vec<u32> {
+        let mut nodes: Vec<u32> = self
+            .effects
+            .iter()
+            .flat_map(|e| e.changed_nodes().iter().copied())
+            .collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        nodes
+    }
+
     /// Energy of each effect at positions `x` (zJ), in effect order.
     pub fn energies(&self, x: &[Vector3<f64>]) -> Vec<f64> {
         let ctx = self.ctx();

@@ -1,7 +1,7 @@
 //! vdW pairs form and re-form as nodes move (SPEC: "never damaged; pairs form and re-form"):
 //! two one-node fibres moved by hand, with `Model::forces` updating the Verlet list (cut-off
-//! 3 nm, skin 1 nm: the list holds pairs within 4 nm and is rebuilt once a node has moved
-//! more than 0.5 nm since the last build).
+//! 3 nm, skin 1 nm: a full build lists pairs within 4 nm, and a node that has moved more than
+//! 0.5 nm since its row was searched has it searched again, within 4.5 nm).
 
 mod common;
 
@@ -25,6 +25,12 @@ fn at(m: &mut Model, p0: Vector3<f64>, p1: Vector3<f64>) -> [Vector3<f64>; 2] {
     let mut f = vec![Vector3::zeros(); 2];
     m.forces(&x, &mut f);
     [f[0], f[1]]
+}
+
+/// Times the list was brought up to date: full builds and row searches.
+fn upkeeps(m: &Model) -> u64 {
+    let v = m.get::<Vdw>().unwrap();
+    v.rebuilds + v.updates
 }
 
 /// Expected force on node 0 from node 1 at these positions: dw/dr V² along the line.
@@ -51,11 +57,11 @@ fn pair_acts_again_after_its_nodes_separate_and_return() {
     assert_eq!(f_near[1], -f_near[0]);
     assert_eq!(m.get::<Vdw>().unwrap().pairs(), vec![(0, 1)]);
 
-    let builds = m.get::<Vdw>().unwrap().rebuilds;
+    let builds = upkeeps(&m);
     let f_far = at(&mut m, p0, far);
     assert_eq!(f_far, [Vector3::zeros(); 2]);
     assert!(m.get::<Vdw>().unwrap().pairs().is_empty());
-    assert_eq!(m.get::<Vdw>().unwrap().rebuilds, builds + 1);
+    assert_eq!(upkeeps(&m), builds + 1);
 
     // Back: the pair is found again and acts exactly as before (no memory, no damage).
     let f_back = at(&mut m, p0, near);
@@ -71,32 +77,29 @@ fn verlet_skin_never_misses_a_pair_inside_the_cutoff() {
     let f = at(&mut m, Vector3::zeros(), e * 3.5);
     assert_eq!(f, [Vector3::zeros(); 2]);
     assert_eq!(m.get::<Vdw>().unwrap().pairs(), vec![(0, 1)]);
-    let builds = m.get::<Vdw>().unwrap().rebuilds;
+    let builds = upkeeps(&m);
     // Each node moves 0.45 nm (< skin/2) towards the other: 2.6 nm, inside the cut-off,
-    // without a rebuild. The listed pair acts.
+    // without an update. The listed pair acts.
     let (p0, p1) = (e * 0.45, e * 3.05);
     let f = at(&mut m, p0, p1);
-    assert_eq!(
-        m.get::<Vdw>().unwrap().rebuilds,
-        builds,
-        "no rebuild below skin/2"
-    );
+    assert_eq!(upkeeps(&m), builds, "no update below skin/2");
     assert!(f[0].norm() > 0.0);
     assert!((f[0] - lj(&m, p0, p1)).norm() <= 1e-13 * f[0].norm());
 
-    // Built 4.5 nm apart: not listed. The same moves bring them to 3.6 nm, still beyond the
-    // cut-off: no rebuild is due and none is needed; the force is rightly zero.
+    // Moved 4.8 nm apart: node 1's row searched again, the pair not listed. The same moves
+    // bring them to 3.9 nm, still beyond the cut-off: no update is due and none is needed;
+    // the force is rightly zero.
     let mut m = two_nodes();
-    at(&mut m, Vector3::zeros(), e * 4.5);
+    at(&mut m, Vector3::zeros(), e * 4.8);
     assert!(m.get::<Vdw>().unwrap().pairs().is_empty());
-    let builds = m.get::<Vdw>().unwrap().rebuilds;
-    let f = at(&mut m, e * 0.45, e * 4.05);
-    assert_eq!(m.get::<Vdw>().unwrap().rebuilds, builds);
+    let builds = upkeeps(&m);
+    let f = at(&mut m, e * 0.45, e * 4.35);
+    assert_eq!(upkeeps(&m), builds);
     assert_eq!(f, [Vector3::zeros(); 2]);
-    // One more step past skin/2 for node 1 triggers the rebuild, and at 2.9 nm it acts.
+    // One more step past skin/2 for node 1 triggers the update, and at 2.9 nm it acts.
     let (p0, p1) = (e * 0.45, e * 3.35);
     let f = at(&mut m, p0, p1);
-    assert_eq!(m.get::<Vdw>().unwrap().rebuilds, builds + 1);
+    assert_eq!(upkeeps(&m), builds + 1);
     assert!((f[0] - lj(&m, p0, p1)).norm() <= 1e-13 * f[0].norm());
     assert!(f[0].norm() > 0.0);
 }

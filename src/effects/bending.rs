@@ -190,6 +190,30 @@ impl Angles {
         self.rigidity
     }
 
+    /// Adds node p's share of the angles' stiffness (pN/nm) to `kp`: of the angle at p and
+    /// of those at its neighbours along the fibre.
+    fn node_stiffness(&self, x: &[Vector3<f64>], ctx: &Ctx, p: usize, kp: &mut f64) {
+        let share = |a: &Angle| -> [f64; 3] {
+            if !Self::intact(a, ctx) {
+                return [0.0; 3];
+            }
+            let m = x[a.mid as usize];
+            let ia = 1.0 / (x[a.prev as usize] - m).norm();
+            let ib = 1.0 / (x[a.next as usize] - m).norm();
+            let sum = 2.0 * (ia + ib);
+            [a.k * ia * sum, a.k * (ia + ib) * sum, a.k * ib * sum]
+        };
+        let n = x.len();
+        for (q, slot) in [(p.wrapping_sub(1), 2), (p, 1), (p + 1, 0)] {
+            if q < n && self.at[q] != NONE {
+                let a = &self.angles[self.at[q] as usize];
+                if [a.prev, a.mid, a.next][slot] as usize == p {
+                    *kp += share(a)[slot];
+                }
+            }
+        }
+    }
+
     /// Whether angle i still acts (both its bonds intact).
     #[inline(always)]
     fn intact(a: &Angle, ctx: &Ctx) -> bool {
@@ -357,30 +381,16 @@ impl Effect for Angles {
     }
 
     fn add_stiffness(&self, x: &[Vector3<f64>], ctx: &Ctx, k: &mut [f64]) {
-        let share = |a: &Angle| -> [f64; 3] {
-            if !Self::intact(a, ctx) {
-                return [0.0; 3];
-            }
-            let m = x[a.mid as usize];
-            let ia = 1.0 / (x[a.prev as usize] - m).norm();
-            let ib = 1.0 / (x[a.next as usize] - m).norm();
-            let sum = 2.0 * (ia + ib);
-            [a.k * ia * sum, a.k * (ia + ib) * sum, a.k * ib * sum]
-        };
-        let n = k.len();
         k.par_iter_mut()
             .with_min_len(MIN_LEN)
             .enumerate()
-            .for_each(|(p, kp)| {
-                for (q, slot) in [(p.wrapping_sub(1), 2), (p, 1), (p + 1, 0)] {
-                    if q < n && self.at[q] != NONE {
-                        let a = &self.angles[self.at[q] as usize];
-                        if [a.prev, a.mid, a.next][slot] as usize == p {
-                            *kp += share(a)[slot];
-                        }
-                    }
-                }
-            });
+            .for_each(|(p, kp)| self.node_stiffness(x, ctx, p, kp));
+    }
+
+    fn add_stiffness_at(&self, x: &[Vector3<f64>], ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
+        for (kp, &p) in k.iter_mut().zip(nodes) {
+            self.node_stiffness(x, ctx, p as usize, kp);
+        }
     }
 
     fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64 {

@@ -149,6 +149,24 @@ pub trait Effect: std::any::Any + Send + Sync {
     /// terms of their largest tangent stiffness, for the Silling–Askari bound.
     fn add_stiffness(&self, _x: &[Vector3<f64>], _ctx: &Ctx, _k: &mut [f64]) {}
 
+    /// As [`Effect::add_stiffness`] at the nodes `nodes` only: `k[a]` is node `nodes[a]`'s.
+    /// The default evaluates every node; an effect whose terms are cheap to find per node
+    /// overrides it.
+    fn add_stiffness_at(&self, x: &[Vector3<f64>], ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
+        let mut all = vec![0.0; x.len()];
+        self.add_stiffness(x, ctx, &mut all);
+        for (ka, &p) in k.iter_mut().zip(nodes) {
+            *ka += all[p as usize];
+        }
+    }
+
+    /// The nodes whose interacting pairs the last [`Effect::update`] changed without
+    /// changing them everywhere (it returned false): a list kept by searching some nodes'
+    /// rows again. The stable step is checked again at these nodes.
+    fn changed_nodes(&self) -> &[u32] {
+        &[]
+    }
+
     /// This effect's stiffness as an operator, for the spectral bound
     /// ([`crate::integrate::spectral`]): adds `K⁺ v` to `out`, where K⁺ is the Hessian of the
     /// effect's energy at `x` with every term's negative parts dropped (so K⁺ ≥ K, and the

@@ -16,6 +16,7 @@ use super::interchange::{LammpsPart, LammpsSettings};
 use super::lj::LjLaw;
 use super::{Ctx, Effect, EffectSection, EffectState, Sections, Setup, MIN_LEN};
 use crate::error::{Checker, Result};
+use crate::neighbours::cells::CellList;
 use crate::network::topology::{BondKind, Topology};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -295,7 +296,19 @@ pub struct Vdw {
     toff: Vec<u32>,
     tnbr: Vec<u32>,
     ttag: Vec<u32>,
+    /// Positions where the nodes were last binned (at a full build, or again when a node has
+    /// moved more than the skin since), and the cells.
     x_build: Vec<Vector3<f64>>,
+    cells: Option<CellList>,
+    /// Pairs (i on the negative side, j on the positive side, tag) across x = 0 and y = 0.
+    cross: [Vec<(u32, u32, u32)>; 2],
+    /// Per node, the position where its row was last searched (see [`Vdw::upkeep`]).
+    x_ref: Vec<Vector3<f64>>,
+    /// Rows searched again between full builds.
+    pub updates: u64,
+    /// After a row search: the nodes searched and those whose rows gained or lost them
+    /// (increasing); empty after a full build or none.
+    changed: Vec<u32>,
     /// V_p V_q when every node has the same volume (the kernel then reads no volumes).
     vv: Option<f64>,
     crosslinked: Crosslinked,
@@ -303,8 +316,6 @@ pub struct Vdw {
     /// on), and the broken crosslinks still waiting to.
     separated: Vec<bool>,
     pending: Vec<u32>,
-    /// Pairs (i on the negative side, j on the positive side, tag) across x = 0 and y = 0.
-    cross: [Vec<(u32, u32, u32)>; 2],
     pub rebuilds: u64,
     /// LJ energy crosslinked pairs took on when their bonds broke, negated (zJ).
     switched_on: f64,
@@ -327,11 +338,15 @@ impl Vdw {
             tnbr: Vec::new(),
             ttag: Vec::new(),
             x_build: Vec::new(),
+            cells: None,
+            x_ref: Vec::new(),
+            cross: [Vec::new(), Vec::new()],
+            updates: 0,
+            changed: Vec::new(),
             vv: None,
             crosslinked: Crosslinked::default(),
             separated: Vec::new(),
             pending: Vec::new(),
-            cross: [Vec::new(), Vec::new()],
             rebuilds: 0,
             switched_on: 0.0,
             numbers: None,
@@ -377,34 +392,83 @@ impl Vdw {
         out
     }
 
-    /// Whether the list may have become stale since it was built at `x_build`: a pair can
-    /// only have closed in from beyond cutoff + skin to within the cut-off if its two nodes
-    /// together moved more than `skin`, so the list is exact as long as the two largest
-    /// displacements since the build sum to at most `skin`.
-    fn stale(&self, x: &[Vector3<f64>]) -> bool {
-        if self.x_build.is_empty() {
-            return true;
+    /// What the list needs at `x`. Pairs are exact while every node stays within skin/2 of
+    /// its reference (where its row was last searched): a full build at cutoff + skin, and a
+    /// node's row searched again at cutoff + 3 skin/2 (its pairs then decided anew), can only
+    /// miss a pair that closed in by more than the skin, or 3 skin/2, since. A node that
+    /// left that reach (a whipping fibre end, debris) has its row searched again, and itself
+    /// put in or taken out of the rows of the nodes it now meets or left. The searches use
+    /// the cells the nodes were last binned in, widened by the largest move since. When more
+    /// than one node in [`MOVERS_PER_BUILD`] needs its row searched, the whole list is built
+    /// again (in parallel, for less per node).
+    fn upkeep(&self, x: &[Vector3<f64>]) -> Upkeep {
+        if self.x_build.is_empty() || self.cells.is_none() {
+            return Upkeep::Full;
         }
-        let (d1, d2) = x
+        let half2 = (0.5 * self.skin).powi(2);
+        let (far2, movers) = x
             .par_chunks(4096)
-            .zip(self.x_build.par_chunks(4096))
-            .map(|(a, b)| {
-                let (mut d1, mut d2) = (0.0f64, 0.0f64);
-                for (p, q) in a.iter().zip(b) {
-                    let d = (p - q).norm_squared();
-                    if d > d2 {
-                        if d > d1 {
-                            d2 = d1;
-                            d1 = d;
-                        } else {
-                            d2 = d;
-                        }
+            .enumerate()
+            .map(|(c, a)| {
+                let base = c * 4096;
+                let (mut far2, mut movers) = (0.0f64, Vec::new());
+                for (k, p) in a.iter().enumerate() {
+                    let i = base + k;
+                    far2 = far2.max((p - self.x_build[i]).norm_squared());
+                    if (p - self.x_ref[i]).norm_squared() > half2 {
+                        movers.push(i as u32);
                     }
                 }
-                (d1, d2)
+                (far2, movers)
             })
-            .reduce(|| (0.0, 0.0), top_two);
-        d1.sqrt() + d2.sqrt() > self.skin
+            .reduce(
+                || (0.0, Vec::new()),
+                |(fa, mut ma), (fb, mb)| {
+                    ma.extend(mb);
+                    (fa.max(fb), ma)
+                },
+            );
+        if movers.is_empty() {
+            Upkeep::Fresh
+        } else if movers.len() > x.len() / MOVERS_PER_BUILD + 16 {
+            Upkeep::Full
+        } else {
+            Upkeep::Rows {
+                movers,
+                far: far2.sqrt(),
+            }
+        }
+    }
+
+    /// Brings the list up to date at `x` (see [`Self::upkeep`]); true at a full build (the
+    /// stable step is then checked again everywhere). After a row search the nodes searched
+    /// and their partners are [`Effect::changed_nodes`] (the step is checked again there).
+    pub fn maintain(
+        &mut self,
+        x: &[Vector3<f64>],
+        fibre: &[u32],
+        topo: &Topology,
+        tags: bool,
+    ) -> bool {
+        self.changed.clear();
+        match self.upkeep(x) {
+            Upkeep::Fresh => false,
+            Upkeep::Full => {
+                self.rebuild(x, fibre, topo, tags);
+                true
+            }
+            Upkeep::Rows { movers, far } => {
+                self.update_rows(x, fibre, tags, &movers, far);
+                false
+            }
+        }
+    }
+
+    /// Bins the nodes at `x` again for the row searches (the rows stay).
+    fn rebin(&mut self, x: &[Vector3<f64>], fibre: &[u32]) {
+        self.cells = Some(CellList::for_search(x, fibre, self.law.cutoff + self.skin));
+        self.x_build.clear();
+        self.x_build.extend_from_slice(x);
     }
 
     /// Rebuilds the list at `x`: every pair of nodes of different fibres within
@@ -415,30 +479,231 @@ impl Vdw {
             self.crosslinked = Crosslinked::of(topo, x.len());
         }
         let (xl, rule) = (&self.crosslinked, self.rule);
-        let rows = crate::neighbours::cells::pairs_within(x, fibre, reach, |i, j| {
-            keep(xl, rule, tags, i, j)
-        });
+        let cells = CellList::for_search(x, fibre, reach);
+        let rows = crate::neighbours::cells::rows_within(&cells, |i, j| keep(xl, rule, tags, i, j));
+        self.cells = Some(cells);
         self.split(rows);
         self.x_build.clear();
         self.x_build.extend_from_slice(x);
-        self.finish_build();
+        self.x_ref.clear();
+        self.x_ref.extend_from_slice(x);
+        self.find_cross();
+        self.rebuilds += 1;
     }
 
-    /// The pairs across the cut planes, and the count, after a build.
-    fn finish_build(&mut self) {
-        let cross = [0, 1].map(|plane| {
+    /// Searches the rows of `movers` again at `x` (cutoff + 3 skin/2), and puts each mover in,
+    /// or takes it out of, the rows of the nodes that gained or lost it, so the list stays
+    /// symmetric and every row increasing. `far`: the largest move since the nodes were
+    /// binned; beyond the skin they are binned again first. The movers and their partners,
+    /// old and new, become the changed nodes.
+    fn update_rows(
+        &mut self,
+        x: &[Vector3<f64>],
+        fibre: &[u32],
+        tags: bool,
+        movers: &[u32],
+        mut far: f64,
+    ) {
+        if far > self.skin {
+            self.rebin(x, fibre);
+            far = 0.0;
+        }
+        let reach = self.law.cutoff + 1.5 * self.skin;
+        let r2 = reach * reach;
+        let cells = self.cells.as_ref().expect("a full build came first");
+        let (xl, rule) = (&self.crosslinked, self.rule);
+        // Each mover's new row: the binned positions are within `far` of where the nodes are.
+        let fresh: Vec<Vec<(u32, u32)>> = movers
+            .par_iter()
+            .with_min_len(64)
+            .map(|&m| {
+                let (xm, fm) = (x[m as usize], fibre[m as usize]);
+                let mut row = Vec::new();
+                cells.near(&xm, reach + far, |j, _, f| {
+                    if f != fm && (x[j as usize] - xm).norm_squared() <= r2 {
+                        if let Some(t) = keep(xl, rule, tags, m as usize, j) {
+                            row.push((j, t));
+                        }
+                    }
+                });
+                row.sort_unstable_by_key(|e| e.0);
+                row
+            })
+            .collect();
+        let mut changed: std::collections::BTreeMap<u32, Vec<(u32, u32)>> =
+            movers.iter().copied().zip(fresh).collect();
+        for &m in movers {
+            let old: Vec<(u32, u32)> = self.sorted_row(m as usize);
+            let new = changed[&m].clone();
+            let (mut a, mut b) = (0, 0);
+            // Walk both increasing rows: a partner only in one of them gains or loses m.
+            while a < old.len() || b < new.len() {
+                let (j, t, add) = match (old.get(a), new.get(b)) {
+                    (Some(o), Some(n)) if o.0 == n.0 => {
+                        a += 1;
+                        b += 1;
+                        continue;
+                    }
+                    (Some(o), Some(n)) if o.0 < n.0 => {
+                        a += 1;
+                        (o.0, o.1, false)
+                    }
+                    (Some(o), None) => {
+                        a += 1;
+                        (o.0, o.1, false)
+                    }
+                    (_, Some(n)) => {
+                        b += 1;
+                        (n.0, n.1, true)
+                    }
+                    (None, None) => unreachable!("the loop ends first"),
+                };
+                if movers.binary_search(&j).is_ok() {
+                    continue; // its own new row already says
+                }
+                let row = changed
+                    .entry(j)
+                    .or_insert_with(|| self.sorted_row(j as usize));
+                let at = row.partition_point(|e| e.0 < m);
+                if add {
+                    row.insert(at, (m, t));
+                } else if row.get(at).is_some_and(|e| e.0 == m) {
+                    row.remove(at);
+                }
+            }
+        }
+        self.replace_rows(&changed);
+        self.patch_cross(&changed.keys().copied().collect::<Vec<u32>>());
+        for &m in movers {
+            self.x_ref[m as usize] = x[m as usize];
+        }
+        self.updates += 1;
+        let mut changed: Vec<u32> = changed
+            .iter()
+            .flat_map(|(&i, row)| std::iter::once(i).chain(row.iter().map(|e| e.0)))
+            .collect();
+        changed.sort_unstable();
+        changed.dedup();
+        self.changed = changed;
+    }
+
+    /// Node i's share of the stiffness (pN/nm): its listed pairs' curvature. Pairs beyond the
+    /// cut-off have none: they are passed over before the square root (with a margin, so
+    /// that the law alone decides at the cut-off).
+    fn node_stiffness(&self, x: &[Vector3<f64>], ctx: &Ctx, i: usize) -> f64 {
+        let far2 = self.law.cutoff * self.law.cutoff * (1.0 + 1e-12);
+        let xi = x[i];
+        let mut sum = 0.0;
+        for (j, _) in self.row(i) {
+            let r2 = (x[j] - xi).norm_squared();
+            if r2 <= far2 {
+                sum += self.law.curvature(r2.sqrt()).max(0.0) * ctx.volume[i] * ctx.volume[j];
+            }
+        }
+        sum
+    }
+
+    /// Node i's row as (j, tag), increasing in j.
+    fn sorted_row(&self, i: usize) -> Vec<(u32, u32)> {
+        let mut row: Vec<(u32, u32)> = self.row(i).map(|(j, t)| (j as u32, t)).collect();
+        row.sort_unstable_by_key(|e| e.0);
+        row
+    }
+
+    /// The list with the rows in `changed` replaced (each increasing in j).
+    fn replace_rows(&mut self, changed: &std::collections::BTreeMap<u32, Vec<(u32, u32)>>) {
+        let n = self.off.len() - 1;
+        let mut out = Csr {
+            off: Vec::with_capacity(n + 1),
+            nbr: Vec::with_capacity(self.nbr.len() + 64),
+            toff: Vec::with_capacity(n + 1),
+            tnbr: Vec::with_capacity(self.tnbr.len() + 16),
+            ttag: Vec::with_capacity(self.ttag.len() + 16),
+        };
+        out.off.push(0);
+        out.toff.push(0);
+        let mut next = 0usize;
+        for (&i, row) in changed {
+            let i = i as usize;
+            self.copy_rows(next..i, &mut out);
+            for &(j, t) in row {
+                if t == UNTAGGED {
+                    out.nbr.push(j);
+                } else {
+                    out.tnbr.push(j);
+                    out.ttag.push(t);
+                }
+            }
+            out.off.push(out.nbr.len() as u32);
+            out.toff.push(out.tnbr.len() as u32);
+            next = i + 1;
+        }
+        self.copy_rows(next..n, &mut out);
+        (self.off, self.nbr, self.toff, self.tnbr, self.ttag) =
+            (out.off, out.nbr, out.toff, out.tnbr, out.ttag);
+    }
+
+    /// Appends this list's rows `rows` to `out` unchanged (one copy, offsets shifted).
+    fn copy_rows(&self, rows: std::ops::Range<usize>, out: &mut Csr) {
+        if rows.is_empty() {
+            return;
+        }
+        let (next, end) = (rows.start, rows.end);
+        let (a, b) = (self.off[next] as usize, self.off[end] as usize);
+        let base = out.nbr.len() as u32;
+        out.nbr.extend_from_slice(&self.nbr[a..b]);
+        let a32 = a as u32;
+        out.off
+            .extend(self.off[next + 1..=end].iter().map(|&o| o - a32 + base));
+        let (a, b) = (self.toff[next] as usize, self.toff[end] as usize);
+        let base = out.tnbr.len() as u32;
+        out.tnbr.extend_from_slice(&self.tnbr[a..b]);
+        out.ttag.extend_from_slice(&self.ttag[a..b]);
+        let a32 = a as u32;
+        out.toff
+            .extend(self.toff[next + 1..=end].iter().map(|&o| o - a32 + base));
+    }
+
+    /// The pairs across the cut planes after a full build: node by node (i increasing), each
+    /// row in its order.
+    fn find_cross(&mut self) {
+        self.cross = [0, 1].map(|plane| {
             let mut c = Vec::new();
             for i in (0..self.side.len()).filter(|&i| self.side[i][plane]) {
-                for (j, tag) in self.row(i) {
-                    if !self.side[j][plane] {
-                        c.push((i as u32, j as u32, tag));
-                    }
-                }
+                self.push_cross(i, plane, &mut c);
             }
             c
         });
-        self.cross = cross;
-        self.rebuilds += 1;
+    }
+
+    fn push_cross(&self, i: usize, plane: usize, c: &mut Vec<(u32, u32, u32)>) {
+        for (j, tag) in self.row(i) {
+            if !self.side[j][plane] {
+                c.push((i as u32, j as u32, tag));
+            }
+        }
+    }
+
+    /// The pairs across the cut planes after the rows of `changed` (increasing) were
+    /// replaced: those rows' pairs anew, in the same order a full pass gives.
+    fn patch_cross(&mut self, changed: &[u32]) {
+        for plane in 0..2 {
+            let old = std::mem::take(&mut self.cross[plane]);
+            let mut c = Vec::with_capacity(old.len() + 16);
+            let mut e = 0;
+            for &i in changed.iter().filter(|&&i| self.side[i as usize][plane]) {
+                while e < old.len() && old[e].0 < i {
+                    c.push(old[e]);
+                    e += 1;
+                }
+                while e < old.len() && old[e].0 == i {
+                    e += 1;
+                }
+                self.push_cross(i as usize, plane, &mut c);
+            }
+            c.extend_from_slice(&old[e..]);
+            self.cross[plane] = c;
+        }
     }
 
     /// Whether a listed pair with this tag acts.
@@ -574,11 +839,7 @@ impl Effect for Vdw {
     }
 
     fn update(&mut self, x: &[Vector3<f64>], ctx: &Ctx) -> bool {
-        if !self.stale(x) {
-            return false;
-        }
-        self.rebuild(x, &ctx.net.fibre, ctx.topo, ctx.breaks.is_some());
-        true
+        self.maintain(x, &ctx.net.fibre, ctx.topo, ctx.breaks.is_some())
     }
 
     fn rebuild_now(&mut self, x: &[Vector3<f64>], ctx: &Ctx) -> bool {
@@ -623,16 +884,17 @@ impl Effect for Vdw {
         k.par_iter_mut()
             .with_min_len(MIN_LEN)
             .enumerate()
-            .for_each(|(i, ki)| {
-                *ki += self
-                    .row(i)
-                    .map(|(j, _)| {
-                        self.law.curvature((x[j] - x[i]).norm()).max(0.0)
-                            * ctx.volume[i]
-                            * ctx.volume[j]
-                    })
-                    .sum::<f64>()
-            });
+            .for_each(|(i, ki)| *ki += self.node_stiffness(x, ctx, i));
+    }
+
+    fn add_stiffness_at(&self, x: &[Vector3<f64>], ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
+        for (kp, &p) in k.iter_mut().zip(nodes) {
+            *kp += self.node_stiffness(x, ctx, p as usize);
+        }
+    }
+
+    fn changed_nodes(&self) -> &[u32] {
+        &self.changed
     }
 
     /// Per pair: axial w''(r), transverse w'(r)/r, each times V_i V_j.
@@ -693,11 +955,11 @@ impl Effect for Vdw {
     }
 
     fn counter_columns(&self) -> &'static [&'static str] {
-        &["vdw_pairs", "neighbour_rebuilds"]
+        &["vdw_pairs", "neighbour_rebuilds", "neighbour_row_searches"]
     }
 
     fn counters(&self) -> Vec<u64> {
-        vec![(self.list_len() / 2) as u64, self.rebuilds]
+        vec![(self.list_len() / 2) as u64, self.rebuilds, self.updates]
     }
 
     fn report(&self) -> serde_json::Map<String, serde_json::Value> {
@@ -765,9 +1027,19 @@ impl Effect for Vdw {
                     self.x_build.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
                 ),
                 ("switched_on".into(), vec![self.switched_on]),
+                (
+                    "x_ref".into(),
+                    self.x_ref.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+                ),
             ],
             counts: vec![
                 ("rebuilds".into(), vec![self.rebuilds]),
+                ("updates".into(), vec![self.updates]),
+                ("list_off".into(), wide(&self.off)),
+                ("list_nbr".into(), wide(&self.nbr)),
+                ("list_toff".into(), wide(&self.toff)),
+                ("list_tnbr".into(), wide(&self.tnbr)),
+                ("list_ttag".into(), wide(&self.ttag)),
                 (
                     "separated".into(),
                     self.separated.iter().map(|&s| s as u64).collect(),
@@ -792,11 +1064,50 @@ impl Effect for Vdw {
         if xb.len() != 3 * x.len() {
             return Err(bad());
         }
-        let x_build: Vec<Vector3<f64>> = xb
-            .chunks_exact(3)
-            .map(|c| Vector3::new(c[0], c[1], c[2]))
-            .collect();
+        let points = |v: &[f64]| -> Vec<Vector3<f64>> {
+            v.chunks_exact(3)
+                .map(|c| Vector3::new(c[0], c[1], c[2]))
+                .collect()
+        };
+        let x_build = points(xb);
         self.rebuild(&x_build, &ctx.net.fibre, ctx.topo, ctx.breaks.is_some());
+        // Rows searched again since that build (a checkpoint that has them).
+        if let Some(xr) = state.float("x_ref") {
+            let narrow = |name: &str| -> Result<Vec<u32>> {
+                let v = state.count(name).ok_or_else(bad)?;
+                v.iter()
+                    .map(|&e| u32::try_from(e).map_err(|_| bad()))
+                    .collect()
+            };
+            let (off, nbr) = (narrow("list_off")?, narrow("list_nbr")?);
+            let (toff, tnbr, ttag) = (
+                narrow("list_toff")?,
+                narrow("list_tnbr")?,
+                narrow("list_ttag")?,
+            );
+            let fits = |o: &[u32], len: usize| {
+                o.len() == x.len() + 1
+                    && o.first() == Some(&0)
+                    && o.last() == Some(&(len as u32))
+                    && o.windows(2).all(|w| w[0] <= w[1])
+            };
+            if xr.len() != 3 * x.len()
+                || !fits(&off, nbr.len())
+                || !fits(&toff, tnbr.len())
+                || ttag.len() != tnbr.len()
+                || nbr.iter().chain(&tnbr).any(|&j| j as usize >= x.len())
+                || ttag.iter().any(|&t| t as usize >= ctx.topo.pairs.len())
+            {
+                return Err(bad());
+            }
+            (self.off, self.nbr, self.toff, self.tnbr, self.ttag) = (off, nbr, toff, tnbr, ttag);
+            self.x_ref = points(xr);
+            self.find_cross();
+        }
+        self.updates = state
+            .count("updates")
+            .and_then(|c| c.first().copied())
+            .unwrap_or(0);
         self.rebuilds = state
             .count("rebuilds")
             .and_then(|c| c.first().copied())
@@ -873,15 +1184,34 @@ fn keep(xl: &Crosslinked, rule: BondedPairs, tags: bool, i: usize, j: u32) -> Op
     }
 }
 
-fn top_two(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
-    // Each pair is (largest, second largest); the result's largest is the larger of the two
-    // largest, its second the larger of the other largest and the winner's second.
-    if a.0 >= b.0 {
-        (a.0, a.1.max(b.0))
-    } else {
-        (b.0, b.1.max(a.0))
-    }
+fn wide(v: &[u32]) -> Vec<u64> {
+    v.iter().map(|&e| e as u64).collect()
 }
+
+/// A list being assembled (the layout of [`Vdw`]'s).
+struct Csr {
+    off: Vec<u32>,
+    nbr: Vec<u32>,
+    toff: Vec<u32>,
+    tnbr: Vec<u32>,
+    ttag: Vec<u32>,
+}
+
+/// What the list needs before forces at a new position (see [`Vdw::upkeep`]).
+enum Upkeep {
+    Fresh,
+    /// Search the rows of `movers` (increasing) again; `far`: the largest move since the
+    /// nodes were binned.
+    Rows {
+        movers: Vec<u32>,
+        far: f64,
+    },
+    Full,
+}
+
+/// A full build instead of searching rows again once more than one node in this many (plus
+/// 16) needs it.
+const MOVERS_PER_BUILD: usize = 64;
 
 #[cfg(test)]
 mod tests {
@@ -911,7 +1241,7 @@ mod tests {
             let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
             let mut v = Vdw::new(law, 0.7, BondedPairs::Include, &net.x0);
             let topo = Topology::empty(net.nodes(), vec![]);
-            assert!(v.stale(&net.x0));
+            assert!(matches!(v.upkeep(&net.x0), Upkeep::Full));
             v.rebuild(&net.x0, &net.fibre, &topo, false);
             let want: Vec<(u32, u32)> = crate::neighbours::pairs_within_brute(&net.x0, 3.7)
                 .into_iter()
@@ -922,22 +1252,107 @@ mod tests {
         }
     }
 
-    /// The list is rebuilt exactly when two nodes could together have moved more than the skin.
+    /// Under motion with a few fast nodes (whipping ends) and a slow drift of all, the list
+    /// kept by row searches and full builds holds every pair within the cut-off at every
+    /// step, stays symmetric with increasing rows, and the fast nodes are handled by row
+    /// searches, not full builds.
     #[test]
-    fn rebuilds_when_two_largest_moves_exceed_skin() {
-        let x0 = vec![
-            Vector3::new(0.0, 0.0, 0.0),
-            Vector3::new(10.0, 0.0, 0.0),
-            Vector3::new(20.0, 0.0, 0.0),
-        ];
+    fn kept_list_holds_every_pair_in_reach() {
+        use rand::{Rng, SeedableRng};
+        let g = Generate {
+            box_min: [-30.0, -30.0, -2.5],
+            box_max: [30.0, 30.0, 2.5],
+            families: Generate::default()
+                .families
+                .into_iter()
+                .map(|mut f| {
+                    f.count = 5;
+                    f
+                })
+                .collect(),
+            cut_half_width: Some(25.0),
+            ..Default::default()
+        };
+        let net = generate(&g, 21);
+        let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
+        let mut v = Vdw::new(law, 1.0, BondedPairs::Include, &net.x0);
+        let topo = Topology::empty(net.nodes(), vec![]);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let n = net.nodes();
+        let fast: Vec<usize> = (0..12).map(|k| k * n / 12).collect();
+        let vel: Vec<Vector3<f64>> = (0..n)
+            .map(|i| {
+                let s = if fast.contains(&i) { 0.12 } else { 0.004 };
+                Vector3::new(
+                    rng.gen_range(-s..s),
+                    rng.gen_range(-s..s),
+                    rng.gen_range(-s..s),
+                )
+            })
+            .collect();
+        let mut x = net.x0.clone();
+        let cut2 = 3.0f64 * 3.0;
+        for step in 0..400 {
+            for i in 0..n {
+                // Fast nodes turn about (whip); the others drift.
+                let turn = if fast.contains(&i) && (step / 15) % 2 == 1 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                x[i] += vel[i] * turn;
+            }
+            v.maintain(&x, &net.fibre, &topo, false);
+            let listed = v.pairs();
+            for i in 0..n {
+                let row = v.sorted_row(i);
+                assert!(row.windows(2).all(|w| w[0].0 < w[1].0));
+                for &(j, _) in &row {
+                    assert!(v.sorted_row(j as usize).iter().any(|e| e.0 == i as u32));
+                }
+                for j in i + 1..n {
+                    if net.fibre[i] != net.fibre[j] && (x[j] - x[i]).norm_squared() <= cut2 {
+                        assert!(
+                            listed.binary_search(&(i as u32, j as u32)).is_ok(),
+                            "step {step}: pair ({i}, {j}) in reach but not listed"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(v.updates > 20, "{} row searches", v.updates);
+        assert!(v.rebuilds < 10, "{} full builds", v.rebuilds);
+    }
+
+    /// A node that moved more than skin/2 from where its row was searched has its row
+    /// searched again; when more nodes than the full build's threshold have, the list is
+    /// built again; otherwise it is fresh.
+    #[test]
+    fn upkeep_follows_the_moves() {
+        let x0: Vec<Vector3<f64>> = (0..40)
+            .map(|k| Vector3::new(10.0 * k as f64, 0.0, 0.0))
+            .collect();
+        let fibre: Vec<u32> = (0..40).collect();
         let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
         let mut v = Vdw::new(law, 1.0, BondedPairs::Include, &x0);
-        let topo = Topology::empty(3, vec![]);
-        v.rebuild(&x0, &[0, 1, 2], &topo, false);
+        let topo = Topology::empty(40, vec![]);
+        v.rebuild(&x0, &fibre, &topo, false);
         let mut x = x0.clone();
-        x[0].x += 0.9; // one node moving 0.9 < skin: no pair can have closed in by more
-        assert!(!v.stale(&x));
-        x[1].x -= 0.2; // 0.9 + 0.2 > skin
-        assert!(v.stale(&x));
+        x[3].x += 0.5; // at skin/2: still fresh
+        assert!(matches!(v.upkeep(&x), Upkeep::Fresh));
+        x[3].x += 0.01;
+        match v.upkeep(&x) {
+            Upkeep::Rows { movers, far } => {
+                assert_eq!(movers, vec![3]);
+                assert!((far - 0.51).abs() < 1e-12);
+            }
+            _ => panic!("one node past skin/2 should have its row searched again"),
+        }
+        v.maintain(&x, &fibre, &topo, false);
+        assert!(matches!(v.upkeep(&x), Upkeep::Fresh));
+        for p in &mut x {
+            p.y += 0.6;
+        }
+        assert!(matches!(v.upkeep(&x), Upkeep::Full));
     }
 }

@@ -163,20 +163,26 @@ impl Simulation {
             velocity: &state.v,
             dt: self.dt,
         });
-        if model.forces_after(&state.x, motion, &mut state.f) {
-            let t = std::time::Instant::now();
-            let bound = stable::bound_at(model, &state.x);
-            self.clock.bound_s += t.elapsed().as_secs_f64();
-            if let Some((b, _)) = bound {
-                match &mut self.watch {
-                    // Under the spectral bound the Silling–Askari one only says when to look.
-                    Some(w) => {
-                        if b < (1.0 - EARLY_RECHECK) * w.gershgorin {
-                            w.next = w.next.min(state.step + 1);
-                        }
+        let everywhere = model.forces_after(&state.x, motion, &mut state.f);
+        // Where the interacting pairs changed, the bound there (everywhere after a full
+        // build of a list, at the nodes whose rows were searched again otherwise).
+        let t = std::time::Instant::now();
+        let bound = if everywhere {
+            Some(stable::bound_at(model, &state.x))
+        } else {
+            let nodes = model.changed_nodes();
+            (!nodes.is_empty()).then(|| stable::bound_at_nodes(model, &state.x, &nodes))
+        };
+        self.clock.bound_s += t.elapsed().as_secs_f64();
+        if let Some(Some((b, _))) = bound {
+            match &mut self.watch {
+                // Under the spectral bound the Silling–Askari one only says when to look.
+                Some(w) => {
+                    if b < (1.0 - EARLY_RECHECK) * w.gershgorin {
+                        w.next = w.next.min(state.step + 1);
                     }
-                    None => note_bound(&mut self.bound_seen, b, state.t),
                 }
+                None => note_bound(&mut self.bound_seen, b, state.t),
             }
         }
     }

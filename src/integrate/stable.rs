@@ -83,6 +83,27 @@ pub fn bound_at(model: &Model, x: &[Vector3<f64>]) -> Option<(f64, usize)> {
     b.is_finite().then_some((b, p))
 }
 
+/// The bound at positions `x` over the nodes `nodes` only (ns), and the node that sets it;
+/// None when nothing is stiff there. The same per node as [`bound_at`].
+pub fn bound_at_nodes(model: &Model, x: &[Vector3<f64>], nodes: &[u32]) -> Option<(f64, usize)> {
+    let ctx = model.ctx();
+    let mut k = vec![0.0; nodes.len()];
+    for e in &model.effects {
+        e.add_stiffness_at(x, &ctx, nodes, &mut k);
+    }
+    let mut best = (f64::INFINITY, usize::MAX);
+    for (&k, &p) in k.iter().zip(nodes) {
+        let p = p as usize;
+        if k > 0.0 {
+            let b = (2.0 * model.mass[p] / k).sqrt();
+            if b < best.0 || (b == best.0 && p < best.1) {
+                best = (b, p);
+            }
+        }
+    }
+    best.0.is_finite().then_some(best)
+}
+
 /// The effect contributing most stiffness at node p (for messages).
 fn stiffest_effect(model: &Model, x: &[Vector3<f64>], p: usize) -> Option<usize> {
     let ctx = model.ctx();

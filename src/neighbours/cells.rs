@@ -27,6 +27,8 @@ pub struct CellList {
     /// search visits (the radius in cells, rounded up).
     inv: f64,
     reach: u64,
+    /// The search radius the cells were sized for (nm).
+    radius: f64,
     /// Node indices sorted by cell key, increasing within a cell, with their positions and
     /// labels in the same order: a search then reads its candidates' data in runs, not
     /// scattered over the node arrays.
@@ -94,6 +96,11 @@ fn row_key(y: u64, z: u64) -> u64 {
 }
 
 impl CellList {
+    /// Bins `x` (each point with its `label`, a fibre) for [`rows_within`] `radius`.
+    pub fn for_search(x: &[Vector3<f64>], fibre: &[u32], radius: f64) -> Self {
+        Self::new(x, fibre, radius, SPLIT)
+    }
+
     /// Bins `x` (each point with its `label`) into cells of about `radius / split` width, for
     /// searches within `radius`.
     pub fn new(x: &[Vector3<f64>], label: &[u32], radius: f64, split: usize) -> Self {
@@ -133,6 +140,7 @@ impl CellList {
             lo,
             inv,
             reach: (radius * inv).ceil().max(1.0) as u64,
+            radius,
             order: Vec::new(),
             pos: Vec::new(),
             label: Vec::new(),
@@ -213,25 +221,31 @@ impl CellList {
     /// `p`'s cell (a superset of the nodes within the radius of p), row of cells by row.
     #[inline]
     pub fn around(&self, p: &Vector3<f64>, visit: impl FnMut(std::ops::Range<usize>)) {
-        self.around_cell(self.coords(p), visit)
+        self.around_cell(self.coords(p), self.reach, visit)
     }
 
-    /// The faces (low, high) per axis of the block of cells a search from the cell with key
-    /// `k` visits (unclamped: no node lies beyond a clamped face).
-    fn block_edges(&self, k: u64) -> [(f64, f64); 3] {
-        let c = [k & MAX_COORD, (k >> BITS) & MAX_COORD, k >> (2 * BITS)];
-        let w = 1.0 / self.inv;
-        [0, 1, 2].map(|d| {
-            let lo = c[d] as f64 - self.reach as f64;
-            let hi = (c[d] + self.reach + 1) as f64;
-            (self.lo[d] + lo * w, self.lo[d] + hi * w)
-        })
+    /// Calls `visit(j, x_j, label_j)` for every node j with |x_j − p| ≤ `radius`, as binned
+    /// (in the order the cells are visited).
+    pub fn near(
+        &self,
+        p: &Vector3<f64>,
+        radius: f64,
+        mut visit: impl FnMut(u32, &Vector3<f64>, u32),
+    ) {
+        let r2 = radius * radius;
+        let n = (radius * self.inv).ceil().max(1.0) as u64;
+        self.around_cell(self.coords(p), n, |run| {
+            for a in run {
+                if (self.pos[a] - p).norm_squared() <= r2 {
+                    visit(self.order[a], &self.pos[a], self.label[a]);
+                }
+            }
+        });
     }
 
     /// As [`Self::around`], for the cell with coordinates `c`.
     #[inline]
-    fn around_cell(&self, c: [u64; 3], mut visit: impl FnMut(std::ops::Range<usize>)) {
-        let n = self.reach;
+    fn around_cell(&self, c: [u64; 3], n: u64, mut visit: impl FnMut(std::ops::Range<usize>)) {
         let range = |k: usize| c[k].saturating_sub(n)..=(c[k] + n).min(self.top[k]);
         let x_lo = c[0].saturating_sub(n);
         match &self.runs {
@@ -306,15 +320,12 @@ fn row_index(keys: &[u64], ny: u64, nz: u64, nodes: usize) -> RowIndex {
 }
 
 /// A Verlet list in CSR form: node i's entries are `nbr[off[i]..off[i+1]]` (increasing), each
-/// with its `tag`; and per node its `clear`ance, a lower bound on its distance to every node
-/// of another fibre not in its row (at least the search radius, up to the distance to the
-/// edge of the block of cells searched).
+/// with its `tag`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Rows {
     pub off: Vec<u32>,
     pub nbr: Vec<u32>,
     pub tag: Vec<u32>,
-    pub clear: Vec<f64>,
 }
 
 /// Nodes per task of the parallel search (about: a task takes whole cells): each task fills
@@ -326,13 +337,9 @@ const CHUNK: usize = 512;
 /// (3 × 3): about half the candidates to test.
 const SPLIT: usize = 2;
 
-/// The rows of the nodes of one task's cells, in the cells' order: (node, row length,
-/// clearance) and the rows' entries (neighbour, tag) one after another.
-type Part = (Vec<(u32, u32, f64)>, Vec<(u32, u32)>);
-
-/// Margin (nm) taken off the distance to a searched block's edge, for the rounding of the
-/// cell coordinates.
-const EDGE_MARGIN: f64 = 1e-9;
+/// The rows of the nodes of one task's cells, in the cells' order: (node, row length) and
+/// the rows' entries (neighbour, tag) one after another.
+type Part = (Vec<(u32, u32)>, Vec<(u32, u32)>);
 
 /// The rows of the nodes in cells `cells` (indices into `keys`). The nodes of one cell share
 /// its block of candidate cells, found once. Each row is the nodes j of other fibres within
@@ -352,37 +359,24 @@ fn search_cells(
         runs.clear();
         list.around_cell(
             [k & MAX_COORD, (k >> BITS) & MAX_COORD, k >> (2 * BITS)],
+            list.reach,
             |r| runs.push(r),
         );
-        let edges = list.block_edges(k);
         for a in list.start[c] as usize..list.start[c + 1] as usize {
             let (i, xi, fi) = (list.order[a], list.pos[a], list.label[a]);
             let from = entries.len();
-            // Nearest node of another fibre beyond the radius (squared), in the block.
-            let mut out2 = f64::INFINITY;
             for run in &runs {
                 let (pos, label) = (&list.pos[run.clone()], &list.label[run.clone()]);
                 for ((p, &f), &j) in pos.iter().zip(label).zip(&list.order[run.clone()]) {
-                    if f == fi {
-                        continue;
-                    }
-                    let d2 = (p - xi).norm_squared();
-                    if d2 <= r2 {
+                    if f != fi && (p - xi).norm_squared() <= r2 {
                         if let Some(t) = keep(i as usize, j) {
                             entries.push((j, t));
                         }
-                    } else {
-                        out2 = out2.min(d2);
                     }
                 }
             }
             entries[from..].sort_unstable_by_key(|e| e.0);
-            // Every node outside the block is at least as far as the block's nearest face.
-            let edge = (0..3)
-                .map(|d| (xi[d] - edges[d].0).min(edges[d].1 - xi[d]))
-                .fold(f64::INFINITY, f64::min)
-                - EDGE_MARGIN;
-            heads.push((i, (entries.len() - from) as u32, out2.sqrt().min(edge)));
+            heads.push((i, (entries.len() - from) as u32));
         }
     }
     (heads, entries)
@@ -397,9 +391,13 @@ pub fn pairs_within(
     reach: f64,
     keep: impl Fn(usize, u32) -> Option<u32> + Sync,
 ) -> Rows {
-    let list = CellList::new(x, fibre, reach, SPLIT);
-    let r2 = reach * reach;
-    let n = x.len();
+    rows_within(&CellList::for_search(x, fibre, reach), keep)
+}
+
+/// The rows of [`pairs_within`] from a cell list binned for them ([`CellList::for_search`]).
+pub fn rows_within(list: &CellList, keep: impl Fn(usize, u32) -> Option<u32> + Sync) -> Rows {
+    let r2 = list.radius * list.radius;
+    let n = list.order.len();
     // Tasks of whole cells, about CHUNK nodes each.
     let mut bounds = vec![0usize];
     for c in 0..list.keys.len() {
@@ -413,14 +411,12 @@ pub fn pairs_within(
     }
     let parts: Vec<Part> = bounds
         .par_windows(2)
-        .map(|w| search_cells(&list, w[0]..w[1], r2, &keep))
+        .map(|w| search_cells(list, w[0]..w[1], r2, &keep))
         .collect();
     let mut len = vec![0u32; n];
-    let mut clear = vec![0.0; n];
     for (heads, _) in &parts {
-        for &(i, l, c) in heads {
+        for &(i, l) in heads {
             len[i as usize] = l;
-            clear[i as usize] = c;
         }
     }
     let mut off = Vec::with_capacity(n + 1);
@@ -432,7 +428,7 @@ pub fn pairs_within(
     let (mut nbr, mut tag) = (vec![0u32; total], vec![0u32; total]);
     for (heads, entries) in &parts {
         let mut e = 0;
-        for &(i, l, _) in heads {
+        for &(i, l) in heads {
             let at = off[i as usize] as usize;
             for (k, &(j, t)) in entries[e..e + l as usize].iter().enumerate() {
                 nbr[at + k] = j;
@@ -441,12 +437,7 @@ pub fn pairs_within(
             e += l as usize;
         }
     }
-    Rows {
-        off,
-        nbr,
-        tag,
-        clear,
-    }
+    Rows { off, nbr, tag }
 }
 
 #[cfg(test)]

@@ -469,6 +469,17 @@ impl Effect for Bonds {
             });
     }
 
+    fn add_stiffness_at(&self, _x: &[Vector3<f64>], ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
+        let extra = self.contact.map_or(0.0, |c| c.stiffness);
+        for (kp, &p) in k.iter_mut().zip(nodes) {
+            *kp += ctx
+                .topo
+                .incident(p as usize)
+                .map(|b| self.k[b] * (1.0 + extra))
+                .sum::<f64>();
+        }
+    }
+
     /// Per bond at p: axial stiffness k (intact) plus κk in the contact branch; transverse
     /// stiffness k·mag/r, the force over the length (positive when stretched).
     fn add_stiffness_product(
