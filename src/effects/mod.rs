@@ -149,16 +149,10 @@ pub trait Effect: std::any::Any + Send + Sync {
     /// terms of their largest tangent stiffness, for the Silling–Askari bound.
     fn add_stiffness(&self, _x: &[Vector3<f64>], _ctx: &Ctx, _k: &mut [f64]) {}
 
-    /// As [`Effect::add_stiffness`] at the nodes `nodes` only: `k[a]` is node `nodes[a]`'s.
-    /// The default evaluates every node; an effect whose terms are cheap to find per node
-    /// overrides it.
-    fn add_stiffness_at(&self, x: &[Vector3<f64>], ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
-        let mut all = vec![0.0; x.len()];
-        self.add_stiffness(x, ctx, &mut all);
-        for (ka, &p) in k.iter_mut().zip(nodes) {
-            *ka += all[p as usize];
-        }
-    }
+    /// As [`Effect::add_stiffness`] at the nodes `nodes` only: `k[a]` is node `nodes[a]`'s,
+    /// the same bits. An effect that adds stiffness implements both
+    /// (`tests/stiffness_at_nodes.rs` holds every effect of a full scene to it).
+    fn add_stiffness_at(&self, _x: &[Vector3<f64>], _ctx: &Ctx, _nodes: &[u32], _k: &mut [f64]) {}
 
     /// The nodes whose interacting pairs the last [`Effect::update`] changed without
     /// changing them everywhere (it returned false): a list kept by searching some nodes'
