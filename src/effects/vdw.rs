@@ -519,7 +519,7 @@ impl Vdw {
             .map(|&m| {
                 let (xm, fm) = (x[m as usize], fibre[m as usize]);
                 let mut row = Vec::new();
-                cells.near(&xm, reach + far, |j, _, f| {
+                cells.near(&xm, reach + far, |j, f| {
                     if f != fm && (x[j as usize] - xm).norm_squared() <= r2 {
                         if let Some(t) = keep(xl, rule, tags, m as usize, j) {
                             row.push((j, t));
@@ -1217,27 +1217,34 @@ const MOVERS_PER_BUILD: usize = 64;
 mod tests {
     use super::*;
     use crate::network::generate::{generate, Generate};
+    use crate::network::Network;
+
+    /// A generated network in a box of half-side `half` and thickness `thickness`, with
+    /// `count` fibres per default family, cut to `cut` about the centre.
+    fn network(half: f64, thickness: f64, count: usize, cut: f64, seed: u64) -> Network {
+        let g = Generate {
+            box_min: [-half, -half, -0.5 * thickness],
+            box_max: [half, half, 0.5 * thickness],
+            families: Generate::default()
+                .families
+                .into_iter()
+                .map(|mut f| {
+                    f.count = count;
+                    f
+                })
+                .collect(),
+            cut_half_width: Some(cut),
+            ..Default::default()
+        };
+        generate(&g, seed)
+    }
 
     /// The grouped, 2-D-indexed rebuild gives exactly the brute-force list of inter-fibre pairs
     /// within cutoff + skin, in a thin generated network and in a thick one.
     #[test]
     fn verlet_list_equals_brute_force() {
         for (thickness, seed) in [(5.0, 11u64), (60.0, 12)] {
-            let g = Generate {
-                box_min: [-40.0, -40.0, -0.5 * thickness],
-                box_max: [40.0, 40.0, 0.5 * thickness],
-                families: Generate::default()
-                    .families
-                    .into_iter()
-                    .map(|mut f| {
-                        f.count = 6;
-                        f
-                    })
-                    .collect(),
-                cut_half_width: Some(30.0),
-                ..Default::default()
-            };
-            let net = generate(&g, seed);
+            let net = network(40.0, thickness, 6, 30.0, seed);
             let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
             let mut v = Vdw::new(law, 0.7, BondedPairs::Include, &net.x0);
             let topo = Topology::empty(net.nodes(), vec![]);
@@ -1259,21 +1266,7 @@ mod tests {
     #[test]
     fn kept_list_holds_every_pair_in_reach() {
         use rand::{Rng, SeedableRng};
-        let g = Generate {
-            box_min: [-30.0, -30.0, -2.5],
-            box_max: [30.0, 30.0, 2.5],
-            families: Generate::default()
-                .families
-                .into_iter()
-                .map(|mut f| {
-                    f.count = 5;
-                    f
-                })
-                .collect(),
-            cut_half_width: Some(25.0),
-            ..Default::default()
-        };
-        let net = generate(&g, 21);
+        let net = network(30.0, 5.0, 5, 25.0, 21);
         let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
         let mut v = Vdw::new(law, 1.0, BondedPairs::Include, &net.x0);
         let topo = Topology::empty(net.nodes(), vec![]);

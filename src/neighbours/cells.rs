@@ -216,34 +216,24 @@ impl CellList {
         self.start = start;
     }
 
-    /// Calls `visit(range)` with runs of positions in the sorted order (`order`, `pos`,
-    /// `label`) that together hold every node in the cells within the search radius of
-    /// `p`'s cell (a superset of the nodes within the radius of p), row of cells by row.
-    #[inline]
-    pub fn around(&self, p: &Vector3<f64>, visit: impl FnMut(std::ops::Range<usize>)) {
-        self.around_cell(self.coords(p), self.reach, visit)
-    }
-
-    /// Calls `visit(j, x_j, label_j)` for every node j with |x_j − p| ≤ `radius`, as binned
-    /// (in the order the cells are visited).
-    pub fn near(
-        &self,
-        p: &Vector3<f64>,
-        radius: f64,
-        mut visit: impl FnMut(u32, &Vector3<f64>, u32),
-    ) {
+    /// Calls `visit(j, label_j)` for every node j with |x_j − p| ≤ `radius`, as binned (in
+    /// the order the cells are visited).
+    pub fn near(&self, p: &Vector3<f64>, radius: f64, mut visit: impl FnMut(u32, u32)) {
         let r2 = radius * radius;
         let n = (radius * self.inv).ceil().max(1.0) as u64;
         self.around_cell(self.coords(p), n, |run| {
             for a in run {
                 if (self.pos[a] - p).norm_squared() <= r2 {
-                    visit(self.order[a], &self.pos[a], self.label[a]);
+                    visit(self.order[a], self.label[a]);
                 }
             }
         });
     }
 
-    /// As [`Self::around`], for the cell with coordinates `c`.
+    /// Calls `visit(range)` with runs of positions in the sorted order (`order`, `pos`,
+    /// `label`) that together hold every node in the cells within `n` cells of the cell with
+    /// coordinates `c` (with n the search radius in cells, a superset of the nodes within the
+    /// radius of any point of that cell), row of cells by row.
     #[inline]
     fn around_cell(&self, c: [u64; 3], n: u64, mut visit: impl FnMut(std::ops::Range<usize>)) {
         let range = |k: usize| c[k].saturating_sub(n)..=(c[k] + n).min(self.top[k]);

@@ -200,6 +200,16 @@ fn csr(nodes: usize, entries: impl Iterator<Item = (u32, u32)>) -> (Vec<u32>, Ve
 }
 
 impl Bonds {
+    /// Sum over node p's bonds of the largest tangent stiffness, k (1 + κ) with contact
+    /// (the Silling–Askari share; broken bonds are counted too, which only lowers the bound).
+    fn node_stiffness(&self, ctx: &Ctx, p: usize) -> f64 {
+        let extra = self.contact.map_or(0.0, |c| c.stiffness);
+        ctx.topo
+            .incident(p)
+            .map(|b| self.k[b] * (1.0 + extra))
+            .sum::<f64>()
+    }
+
     /// Builds the bond effect on the shared bond table, with the scene's breakage and contact.
     pub fn new(setup: &Setup) -> Self {
         let ctx = &setup.ctx;
@@ -456,27 +466,15 @@ impl Effect for Bonds {
 
     /// Sum over node p's bonds of the largest tangent stiffness, k (1 + κ) with contact.
     fn add_stiffness(&self, _x: &[Vector3<f64>], ctx: &Ctx, k: &mut [f64]) {
-        let extra = self.contact.map_or(0.0, |c| c.stiffness);
         k.par_iter_mut()
             .with_min_len(MIN_LEN)
             .enumerate()
-            .for_each(|(p, kp)| {
-                *kp += ctx
-                    .topo
-                    .incident(p)
-                    .map(|b| self.k[b] * (1.0 + extra))
-                    .sum::<f64>()
-            });
+            .for_each(|(p, kp)| *kp += self.node_stiffness(ctx, p));
     }
 
     fn add_stiffness_at(&self, _x: &[Vector3<f64>], ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
-        let extra = self.contact.map_or(0.0, |c| c.stiffness);
         for (kp, &p) in k.iter_mut().zip(nodes) {
-            *kp += ctx
-                .topo
-                .incident(p as usize)
-                .map(|b| self.k[b] * (1.0 + extra))
-                .sum::<f64>();
+            *kp += self.node_stiffness(ctx, p as usize);
         }
     }
 
