@@ -12,7 +12,7 @@ fn bench_run_reports_every_phase_of_a_whole_run() {
     let scene = dir.path().join("s.toml");
     let text = common::small_network(
         3,
-        "[effects.bonds]\n[effects.breakage]\n[effects.vdw]\n[loading]\nmode = \"biaxial\"\nvelocity = 20.0\ngrip_width = 4.0\n[run]\nduration = 0.5\n",
+        "[effects.bonds]\n[effects.breakage]\n[effects.vdw]\n[loading]\nmode = \"biaxial\"\nvelocity = 20.0\ngrip_width = 4.0\n[run]\nduration = 5.0\n",
     );
     std::fs::write(&scene, text).unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_perinet"))
@@ -57,10 +57,12 @@ fn bench_run_reports_every_phase_of_a_whole_run() {
     ] {
         assert!(phases.iter().any(|p| p.0 == want), "no {want} in {out}");
     }
-    // Medians of parts need not add up exactly to the median of the whole; closely they do.
+    // Medians of parts need not add up exactly to the median of the whole; closely they do,
+    // up to the printed resolution (ms) of each phase.
     let sum: f64 = phases.iter().map(|p| p.1).sum();
+    let printed = 0.0005 * (phases.len() + 1) as f64;
     assert!(
-        (sum - wall).abs() <= 0.25 * wall,
+        (sum - wall).abs() <= 0.25 * wall + printed,
         "phases {sum} s against the run's {wall} s"
     );
     // The scratch folders are gone.

@@ -20,6 +20,7 @@
 
 pub mod accuracy;
 pub mod biaxial;
+pub mod debris;
 pub mod framework;
 pub mod map;
 pub mod measures;

@@ -3,6 +3,7 @@
 
 use crate::accuracy::{Estimate, Of};
 use crate::biaxial::{force_figure, main_l, paper_t, scene, work_figure};
+use crate::debris::{self, CutPairs, NEAR_PLANE_NM};
 use crate::framework::{snapshot_figure, Ctx, Report};
 use crate::measures::AfterFailure;
 use crate::paper;
@@ -35,6 +36,9 @@ pub struct S4Run {
     pub after: Option<AfterFailure>,
     pub grip_work_end_zJ: f64,
     pub checks: RunChecks,
+    /// The vdW pairs across the plane in each frame after failure (empty without frames).
+    #[serde(default)]
+    pub cut_pairs: Vec<CutPairs>,
 }
 
 impl S4Run {
@@ -54,6 +58,7 @@ impl S4Run {
             after: failure.and_then(|t| AfterFailure::of(&r.history, t)),
             grip_work_end_zJ: r.summary.grip_work_end_zJ,
             checks: r.summary.checks.clone(),
+            cut_pairs: Vec::new(),
         }
     }
 }
@@ -103,6 +108,79 @@ pub fn after_failure_text(who: &str, a: &AfterFailure) -> String {
         text::list(&parts),
         sci(a.cut_work_change_zJ),
         sci(a.grip_work_change_zJ),
+    )
+}
+
+/// Which pairs carry the vdW part of the cut force in the frames after failure, in words
+/// and a table, from [`debris::cut_pairs`].
+pub fn cut_pairs_text(frames: &[CutPairs]) -> String {
+    let Some(last) = frames.last() else {
+        return "No VTK frame after failure is at hand (committed results keep none; rerunning \
+                the study reads them), so the pairs across the plane are not located here."
+            .to_string();
+    };
+    let rows: Vec<Vec<String>> = frames
+        .iter()
+        .map(|f| {
+            vec![
+                format!("{:.1}", f.time_ns),
+                f.pairs.to_string(),
+                format!("{:.1}", f.force_x_pN),
+                f.engine_vdw_x_pN.map_or("—".into(), |v| format!("{v:.1}")),
+                format!("{} ({:.1})", f.repulsive_pairs, f.repulsive_force_x_pN),
+                f.mid_x_nm
+                    .map_or("—".into(), |(a, b)| format!("{a:.0} to {b:.0}")),
+                f.near_plane_pairs.to_string(),
+                format!("{} ({:.1})", f.gripped_pairs, f.gripped_force_x_pN),
+            ]
+        })
+        .collect();
+    let t = last.time_ns;
+    let place = if last.pairs == 0 {
+        "no pair is within the cut-off".to_string()
+    } else if last.near_plane_pairs == 0 {
+        format!(
+            "none of the {} pairs is within {NEAR_PLANE_NM:.0} nm of x = 0: they count for where \
+             their nodes started, not for where they are",
+            last.pairs
+        )
+    } else {
+        format!(
+            "{} of the {} pairs are within {NEAR_PLANE_NM:.0} nm of x = 0",
+            last.near_plane_pairs, last.pairs
+        )
+    };
+    let rest = last.force_x_pN - last.gripped_force_x_pN;
+    let whose = if last.pairs == 0 {
+        String::new()
+    } else if rest.abs() > last.gripped_force_x_pN.abs() {
+        "; so most of it is debris acting on itself, which no grip feels".to_string()
+    } else {
+        "; so most of it acts between pieces the grips still hold".to_string()
+    };
+    format!(
+        "**Which pairs carry it.** Each frame after failure is searched for the vdW pairs \
+         whose nodes started on opposite sides of x = 0 (`studies/src/debris.rs`). Their LJ \
+         force on the negative side is an estimate: a frame does not say which broken \
+         crosslinks' pairs the engine still excludes, so it stands beside the engine's own vdW \
+         part of F_x.\n\n{}\nAt {t:.1} ns {place}. Pairs whose two nodes intact bonds still \
+         connect to a grip carry {:.1} pN of the {:.1} pN; pairs with a node on a piece no \
+         bond connects to a grip (debris) carry {rest:.1} pN{whose}.",
+        table(
+            &[
+                "t (ns)",
+                "pairs within the cut-off",
+                "their F_x (pN)",
+                "engine's vdW part of F_x (pN)",
+                "repulsive pairs (their F_x)",
+                "midpoints' x now (nm)",
+                &format!("within {NEAR_PLANE_NM:.0} nm of x = 0"),
+                "between gripped pieces (their F_x)",
+            ],
+            &rows
+        ),
+        last.gripped_force_x_pN,
+        last.force_x_pN,
     )
 }
 
@@ -255,6 +333,11 @@ pub fn page(d: &S4Data) -> (String, String) {
     } else {
         String::new()
     };
+    let pairs = if both {
+        format!("{}\n\n", cut_pairs_text(&on.cut_pairs))
+    } else {
+        String::new()
+    };
     let page = format!(
         "The S2 run (seed 1, l = {l} nm) with and without vdW (`scenes/s2_biaxial_vdw.toml`, \
          `scenes/s4_biaxial_novdw.toml`); same network, same loading. VTK frames at the \
@@ -262,7 +345,7 @@ pub fn page(d: &S4Data) -> (String, String) {
          | | paper (Figs. 6-8) | perinet |\n|---|---|---|\n\
          | work without vdW | \"far less\" (dramatic effect) | W_on/W_off = {ratio45:.3} at {t45:.0} ns, {ratio90:.3} at {t90:.0} ns |\n\
          | cellular damage | only with vdW | see the snapshots and the VTK frames (`damage`) |\n\n\
-         {}\n{}\n\n{}{finding}\n\n{mechanism}\n\n\
+         {}\n{}\n\n{}{finding}\n\n{mechanism}\n\n{pairs}\
          ![force](s4_force.png)\n\n![work](s4_work.png)\n\n",
         table(&["", "vdW on", "vdW off", "on/off"], &rows),
         Estimate::note(e),
@@ -317,11 +400,15 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
         &format!("S4: biaxial with and without vdW, l = {l} nm (paper Figs. 5, 7)"),
         "s4_snapshots",
     );
+    let mut on_run = S4Run::of(&on, t45, t90, tp);
+    if let Some(t) = on_run.failure_ns {
+        on_run.cut_pairs = debris::after(&on, t)?;
+    }
     let data = S4Data {
         l,
         t45,
         t90,
-        on: S4Run::of(&on, t45, t90, tp),
+        on: on_run,
         off: S4Run::of(&off, t45, t90, tp),
         vdw: on.vdw_numbers(),
         accuracy: ctx.accuracy.clone(),

@@ -197,6 +197,7 @@ fn s4_run(name: &str, w: f64, checks: RunChecks) -> S4Run {
         after: None,
         grip_work_end_zJ: 2.0 * w,
         checks,
+        cut_pairs: Vec::new(),
     }
 }
 
@@ -345,4 +346,44 @@ fn s3_compares_the_ductility_with_the_papers() {
         "{f}"
     );
     assert!(f.contains("ranges over 5.0 %–20.0 %"), "{f}");
+}
+
+fn pairs(force: f64, gripped: f64, near: usize) -> perinet_studies::debris::CutPairs {
+    perinet_studies::debris::CutPairs {
+        time_ns: 90.0,
+        pairs: 100,
+        force_x_pN: force,
+        repulsive_pairs: 10,
+        repulsive_force_x_pN: 1.5 * force,
+        mid_x_nm: Some((-130.0, -70.0)),
+        near_plane_pairs: near,
+        gripped_pairs: 40,
+        gripped_force_x_pN: gripped,
+        engine_vdw_x_pN: Some(force),
+    }
+}
+
+#[test]
+fn s4_says_whether_debris_carries_the_post_failure_cut_force() {
+    use perinet_studies::s4::cut_pairs_text;
+    let debris = cut_pairs_text(&[pairs(-400.0, -50.0, 0)]);
+    assert!(
+        debris.contains("most of it is debris acting on itself"),
+        "{debris}"
+    );
+    assert!(
+        debris.contains("none of the 100 pairs is within 10 nm of x = 0"),
+        "{debris}"
+    );
+    assert!(debris.contains("carry -350.0 pN"), "{debris}");
+    let held = cut_pairs_text(&[pairs(-400.0, -300.0, 7)]);
+    assert!(
+        held.contains("most of it acts between pieces the grips still hold"),
+        "{held}"
+    );
+    assert!(
+        held.contains("7 of the 100 pairs are within 10 nm of x = 0"),
+        "{held}"
+    );
+    assert!(cut_pairs_text(&[]).contains("not located here"));
 }
