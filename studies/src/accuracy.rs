@@ -743,6 +743,30 @@ fn pareto(data: &AccuracyData) -> (Figure, Vec<String>) {
             });
         }
     }
+    // The legend takes the corner (upper right or lower left) that holds fewer points, in log
+    // coordinates; the box it covers is about 40 % of the width and 25 % of the height.
+    let all: Vec<(f64, f64)> = fig
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|&(x, y)| (x.ln(), y.ln())))
+        .collect();
+    let span = |v: &dyn Fn(&(f64, f64)) -> f64| {
+        all.iter()
+            .map(v)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    let ((x0, x1), (y0, y1)) = (span(&|p| p.0), span(&|p| p.1));
+    let upper_right = all
+        .iter()
+        .filter(|p| p.0 > x0 + 0.6 * (x1 - x0) && p.1 > y0 + 0.75 * (y1 - y0))
+        .count();
+    let lower_left = all
+        .iter()
+        .filter(|p| p.0 < x0 + 0.4 * (x1 - x0) && p.1 < y0 + 0.25 * (y1 - y0))
+        .count();
+    fig.legend_lower_left = lower_left < upper_right;
     (fig, left_out)
 }
 
@@ -906,8 +930,7 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
         .max_by(|a, b| a.1.max(a.2).total_cmp(&b.1.max(b.2)));
     let finding = format!(
         "**Finding.** At the settings every study runs with, peak force is estimated to be off \
-         its converged value by {} and work by {} (summed over the {} knobs in the table \
-         below){}. The study tables carry these as ± intervals.",
+         its converged value by {} and work by {} (summed over {} knobs){}. The study tables carry these as ± intervals.",
         pct(e.peak),
         pct(e.work),
         e.knobs.len(),

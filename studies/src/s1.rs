@@ -55,7 +55,7 @@ pub fn spacings(quick: bool) -> Vec<f64> {
     if quick {
         vec![0.2, 0.5, 1.0, 1.5, 2.0]
     } else {
-        (2..=20).map(|k| k as f64 * 0.1).collect()
+        (2..=20).map(|k| k as f64 / 10.0).collect()
     }
 }
 

@@ -155,9 +155,9 @@ fn ductility_reason(d: &S3Data, n: &S3Numbers, cmp: Cmp) -> Option<String> {
     let force = n.mean_force_between.mean;
     let sign = Cmp::abs(force, 0.0, 0.0).word(
         "positive: the halves still pull on each other, so W grows",
-        "negative: after failure the pairs across the cut planes push the halves apart \
-         (compression or repulsion across the plane), which Eq. 8 counts as negative work, \
-         so W falls",
+        "negative: after failure the pairs counted across the cut planes (by where their \
+         nodes started) push apart, by compression or repulsion, which Eq. 8 counts as \
+         negative work, so W falls; S4 locates those pairs",
         "zero",
     );
     Some(format!(
