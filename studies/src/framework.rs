@@ -415,7 +415,7 @@ fn anchor(title: &str) -> String {
 }
 
 /// `to` relative to `from` as a '/' path, for folders under a common root.
-fn relative(from: &Path, to: &Path) -> String {
+pub(crate) fn relative(from: &Path, to: &Path) -> String {
     let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
     let (f, t) = (canon(from), canon(to));
     let fc: Vec<_> = f.components().collect();

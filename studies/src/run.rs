@@ -344,15 +344,25 @@ impl RunResult {
     }
 }
 
-/// Where a run folder's VTK frames are: the folder, or the one named in `reused_from.json`.
+/// Where a run folder's VTK frames are: the folder, or the one `reused_from.json` names
+/// (relative to the folder, or absolute as older studies wrote it), followed along a chain
+/// of copies of copies.
 pub fn frames_dir(run_dir: &Path) -> PathBuf {
-    if run_dir.join("run.pvd").exists() {
-        return run_dir.to_path_buf();
+    let mut dir = run_dir.to_path_buf();
+    for _ in 0..8 {
+        if dir.join("run.pvd").exists() {
+            break;
+        }
+        let Some(from) = std::fs::read_to_string(dir.join(REUSED_FILE))
+            .ok()
+            .and_then(|t| serde_json::from_str::<ReusedFrom>(&t).ok())
+            .map(|r| dir.join(r.from))
+        else {
+            break;
+        };
+        dir = from;
     }
-    std::fs::read_to_string(run_dir.join(REUSED_FILE))
-        .ok()
-        .and_then(|t| serde_json::from_str::<ReusedFrom>(&t).ok())
-        .map_or_else(|| run_dir.to_path_buf(), |r| r.from)
+    dir
 }
 
 /// Why the finished run in `dir` cannot be reused by this engine, or None if it can.
@@ -524,8 +534,10 @@ fn copy_run(src: &Path, dir: &Path) -> Result<()> {
             std::fs::copy(src.join(f), dir.join(f)).map_err(|e| Error::io(dir.join(f), e))?;
         }
     }
+    // Named relative to this folder, so that a moved or committed tree still resolves it,
+    // and at the folder that holds the frames when `src` is itself a copy.
     let note = ReusedFrom {
-        from: src.to_path_buf(),
+        from: PathBuf::from(crate::framework::relative(dir, &frames_dir(src))),
         engine: ENGINE.to_string(),
         note: "the same scene (up to its title) ran there on this engine; its history, summary, \
                lateral measure and relaxation history were copied here, its VTK frames are \

@@ -88,3 +88,45 @@ fn runs_of_another_engine_are_rerun_or_refused_never_reused() {
         fresh.origin
     );
 }
+
+#[test]
+fn a_copy_of_a_copy_finds_the_frames_and_names_them_relatively() {
+    let root = tempfile::tempdir().unwrap();
+    let mut s = job();
+    s.output.vtk = true;
+    let original = root.path().join("a/run");
+    let sharing = Runner {
+        share_roots: vec![root.path().to_path_buf()],
+        ..Runner::default()
+    };
+    assert_eq!(
+        sharing.run(&s, &original, "run").unwrap().origin,
+        Origin::Ran
+    );
+    assert!(original.join("run.pvd").exists());
+    // b copies a; then, with a's summary hidden from the search, c can only copy b.
+    let b = root.path().join("b/run");
+    assert_eq!(
+        sharing.run(&s, &b, "run").unwrap().origin,
+        Origin::Copied(original.clone())
+    );
+    std::fs::rename(original.join("summary.json"), original.join("hidden")).unwrap();
+    let c = sharing.run(&s, &root.path().join("c/run"), "run").unwrap();
+    assert_eq!(c.origin, Origin::Copied(b.clone()));
+    std::fs::rename(original.join("hidden"), original.join("summary.json")).unwrap();
+    let frames = c.frames_dir();
+    assert!(frames.join("run.pvd").exists(), "{}", frames.display());
+    assert_eq!(
+        std::fs::canonicalize(&frames).unwrap(),
+        std::fs::canonicalize(&original).unwrap()
+    );
+    // The note names the frames' folder relative to the copy, so a moved tree still works.
+    let note = std::fs::read_to_string(root.path().join("c/run/reused_from.json")).unwrap();
+    assert!(note.contains("\"../../a/run\""), "{note}");
+    let moved = tempfile::tempdir().unwrap();
+    let to = moved.path().join("tree");
+    std::fs::rename(root.path(), &to).unwrap_or_else(|_| panic!("cannot move the tree"));
+    assert!(perinet_studies::run::frames_dir(&to.join("c/run"))
+        .join("run.pvd")
+        .exists());
+}
