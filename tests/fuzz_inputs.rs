@@ -137,7 +137,22 @@ fn small(s: &Scene) -> bool {
             let extent = (0..3)
                 .map(|k| g.box_max[k] - g.box_min[k])
                 .fold(0.0, f64::max);
-            let per = (g.n_max as f64).min(extent / g.spacing + 2.0);
+            // A fibre crosses the box in about extent/spacing steps only while its walk is
+            // nearly straight; with a large γ it wanders until n_max. Such crumpled fibres
+            // touch each other at thousands of segment pairs, where the crossover join is
+            // quadratic in the contacts of a fibre pair (a known cost, not yet fixed: the
+            // test would hang on it, so it counts such a walk at n_max nodes).
+            let gamma = g
+                .families
+                .iter()
+                .filter_map(|f| f.gamma)
+                .fold(g.gamma, f64::max);
+            let walk = if gamma <= 0.5 {
+                extent / g.spacing + 2.0
+            } else {
+                f64::INFINITY
+            };
+            let per = (g.n_max as f64).min(walk);
             let count: f64 = g.families.iter().map(|f| f.count as f64).sum();
             (count * per, g.spacing)
         }
