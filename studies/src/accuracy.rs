@@ -930,7 +930,8 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
         .max_by(|a, b| a.1.max(a.2).total_cmp(&b.1.max(b.2)));
     let finding = format!(
         "**Finding.** At the settings every study runs with, peak force is estimated to be off \
-         its converged value by {} and work by {} (summed over {} knobs){}. The study tables carry these as ± intervals.",
+         its converged value by {} and work by {} (summed over {} knobs){}. The study tables \
+         carry these as ± intervals.",
         pct(e.peak),
         pct(e.work),
         e.knobs.len(),

@@ -23,8 +23,9 @@
 //! are taken at the extremes of the reference positions.
 
 use crate::snapshots;
+use crate::snapshots::bad;
 use perinet::effects::lj::LjLaw;
-use perinet::{Error, Result};
+use perinet::Result;
 use serde::{Deserialize, Serialize};
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
@@ -65,35 +66,12 @@ struct FrameData {
     cells: Vec<Vec<usize>>,
 }
 
-fn bad(path: &Path, what: &str) -> Error {
-    Error::Parse {
-        path: path.to_path_buf(),
-        message: what.to_string(),
-    }
-}
-
 fn read(path: &Path) -> Result<FrameData> {
-    use vtkio::model::{Attribute, DataSet, Piece};
-    let vtk = vtkio::Vtk::import(path).map_err(|e| bad(path, &format!("vtkio: {e}")))?;
-    let DataSet::PolyData { pieces, .. } = vtk.data else {
-        return Err(bad(path, "not PolyData"));
-    };
-    let Some(Piece::Inline(p)) = pieces.into_iter().next() else {
-        return Err(bad(path, "no inline piece"));
-    };
+    let p = snapshots::read_piece(path)?;
     let triples =
         |v: Vec<f64>| -> Vec<[f64; 3]> { v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect() };
-    let x = triples(
-        p.points
-            .cast_into::<f64>()
-            .ok_or_else(|| bad(path, "points are not numbers"))?,
-    );
-    let point = |name: &str| {
-        p.data.point.iter().find_map(|a| match a {
-            Attribute::DataArray(d) if d.name == name => d.data.clone().cast_into::<f64>(),
-            _ => None,
-        })
-    };
+    let x = triples(snapshots::points(path, &p)?);
+    let point = |name: &str| snapshots::array(&p.data.point, name);
     let u = triples(point("displacement").ok_or_else(|| bad(path, "no `displacement`"))?);
     let fibre: Vec<u32> = point("fibre")
         .ok_or_else(|| bad(path, "no `fibre`"))?
@@ -103,15 +81,8 @@ fn read(path: &Path) -> Result<FrameData> {
     if u.len() != x.len() || fibre.len() != x.len() {
         return Err(bad(path, "point arrays of different lengths"));
     }
-    let kind: Vec<f64> = p
-        .data
-        .cell
-        .iter()
-        .find_map(|a| match a {
-            Attribute::DataArray(d) if d.name == "kind" => d.data.clone().cast_into::<f64>(),
-            _ => None,
-        })
-        .ok_or_else(|| bad(path, "no cell array `kind`"))?;
+    let kind =
+        snapshots::array(&p.data.cell, "kind").ok_or_else(|| bad(path, "no cell array `kind`"))?;
     let mut cells: Vec<Vec<usize>> = Vec::new();
     let verts = p.verts.map(|v| v.into_xml()).unwrap_or_default();
     let n_verts = verts.1.len();
@@ -120,6 +91,9 @@ fn read(path: &Path) -> Result<FrameData> {
     let mut crosslinks = Vec::new();
     let mut start = 0usize;
     for (k, &end) in ends.iter().enumerate() {
+        if end as usize > conn.len() || (end as usize) < start {
+            return Err(bad(path, "line offsets outside their connectivity"));
+        }
         let ids: Vec<usize> = conn[start..end as usize]
             .iter()
             .map(|&i| i as usize)

@@ -13,7 +13,7 @@ pub struct Frame {
     pub damage: Vec<f64>,
 }
 
-fn bad(path: &Path, what: &str) -> Error {
+pub(crate) fn bad(path: &Path, what: &str) -> Error {
     Error::Parse {
         path: path.to_path_buf(),
         message: what.to_string(),
@@ -42,9 +42,9 @@ pub fn frame_list(run_dir: &Path) -> Result<Vec<(f64, std::path::PathBuf)>> {
     Ok(out)
 }
 
-/// Reads node positions and damage from one frame.
-pub fn read_frame(path: &Path, time: f64) -> Result<Frame> {
-    use vtkio::model::{Attribute, DataSet, Piece};
+/// The one inline PolyData piece of a perinet frame.
+pub fn read_piece(path: &Path) -> Result<vtkio::model::PolyDataPiece> {
+    use vtkio::model::{DataSet, Piece};
     let vtk = vtkio::Vtk::import(path).map_err(|e| bad(path, &format!("vtkio: {e}")))?;
     let DataSet::PolyData { pieces, .. } = vtk.data else {
         return Err(bad(path, "not PolyData"));
@@ -52,19 +52,30 @@ pub fn read_frame(path: &Path, time: f64) -> Result<Frame> {
     let Some(Piece::Inline(p)) = pieces.into_iter().next() else {
         return Err(bad(path, "no inline piece"));
     };
-    let pts: Vec<f64> = p
-        .points
+    Ok(*p)
+}
+
+/// A named data array of `arrays` (a piece's point or cell data) as numbers.
+pub fn array(arrays: &[vtkio::model::Attribute], name: &str) -> Option<Vec<f64>> {
+    arrays.iter().find_map(|a| match a {
+        vtkio::model::Attribute::DataArray(d) if d.name == name => d.data.clone().cast_into(),
+        _ => None,
+    })
+}
+
+/// A piece's point coordinates as numbers (x, y, z per point).
+pub fn points(path: &Path, p: &vtkio::model::PolyDataPiece) -> Result<Vec<f64>> {
+    p.points
+        .clone()
         .cast_into::<f64>()
-        .ok_or_else(|| bad(path, "points are not numbers"))?;
-    let damage = p
-        .data
-        .point
-        .into_iter()
-        .find_map(|a| match a {
-            Attribute::DataArray(d) if d.name == "damage" => d.data.cast_into::<f64>(),
-            _ => None,
-        })
-        .unwrap_or_else(|| vec![0.0; pts.len() / 3]);
+        .ok_or_else(|| bad(path, "points are not numbers"))
+}
+
+/// Reads node positions and damage from one frame.
+pub fn read_frame(path: &Path, time: f64) -> Result<Frame> {
+    let p = read_piece(path)?;
+    let pts = points(path, &p)?;
+    let damage = array(&p.data.point, "damage").unwrap_or_else(|| vec![0.0; pts.len() / 3]);
     Ok(Frame {
         time,
         xy: pts.chunks(3).map(|c| (c[0], c[1])).collect(),
