@@ -138,10 +138,8 @@ fn small(s: &Scene) -> bool {
                 .map(|k| g.box_max[k] - g.box_min[k])
                 .fold(0.0, f64::max);
             // A fibre crosses the box in about extent/spacing steps only while its walk is
-            // nearly straight; with a large γ it wanders until n_max. Such crumpled fibres
-            // touch each other at thousands of segment pairs, where the crossover join is
-            // quadratic in the contacts of a fibre pair (a known cost, not yet fixed: the
-            // test would hang on it, so it counts such a walk at n_max nodes).
+            // nearly straight; with a large γ it wanders until n_max (a γ = 2 walk in a 40 nm
+            // box makes 2,000-node fibres), so such a walk counts at n_max nodes.
             let gamma = g
                 .families
                 .iter()

@@ -98,9 +98,17 @@ pub fn find(net: &Network, contact_distance: f64, join_within: usize) -> Vec<Cro
     out
 }
 
-/// The crossovers of one fibre pair: its touching segment pairs, joined when their segment
-/// indices are within `within` of each other along both fibres (union-find).
+/// The crossovers of one fibre pair: its touching segment pairs (sorted by `sa`, then `sb`),
+/// joined when their segment indices are within `within` of each other along both fibres
+/// (union-find). Each contact is compared only with those after it whose `sa` is within
+/// reach, so a crumpled pair of fibres touching at thousands of segment pairs costs about
+/// that many comparisons times the contacts per stretch of `within` segments, not their
+/// square. A component's root is its first contact, and crossovers come in the order of
+/// their first contacts, whatever order the joins are made in.
 fn join(group: &[Contact], within: usize) -> Vec<Crossover> {
+    debug_assert!(group
+        .windows(2)
+        .all(|w| (w[0].sa, w[0].sb) <= (w[1].sa, w[1].sb)));
     let mut parent: Vec<usize> = (0..group.len()).collect();
     fn root(p: &mut [usize], mut i: usize) -> usize {
         while p[i] != i {
@@ -111,9 +119,10 @@ fn join(group: &[Contact], within: usize) -> Vec<Crossover> {
     }
     for i in 0..group.len() {
         for j in i + 1..group.len() {
-            if group[i].sa.abs_diff(group[j].sa) <= within
-                && group[i].sb.abs_diff(group[j].sb) <= within
-            {
+            if group[j].sa > group[i].sa + within {
+                break;
+            }
+            if group[i].sb.abs_diff(group[j].sb) <= within {
                 let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
                 if ri != rj {
                     parent[ri.max(rj)] = ri.min(rj);
@@ -121,26 +130,24 @@ fn join(group: &[Contact], within: usize) -> Vec<Crossover> {
             }
         }
     }
-    let mut clusters: Vec<(usize, Crossover)> = Vec::new();
+    let mut slot: Vec<usize> = vec![usize::MAX; group.len()];
+    let mut out: Vec<Crossover> = Vec::new();
     for (i, c) in group.iter().enumerate() {
         let r = root(&mut parent, i);
-        match clusters.iter_mut().find(|(k, _)| *k == r) {
-            Some((_, x)) => {
-                x.contacts.push(c.point);
-                x.min_distance = x.min_distance.min(c.dist);
-            }
-            None => clusters.push((
-                r,
-                Crossover {
-                    a: c.a,
-                    b: c.b,
-                    contacts: vec![c.point],
-                    min_distance: c.dist,
-                },
-            )),
+        if slot[r] == usize::MAX {
+            slot[r] = out.len();
+            out.push(Crossover {
+                a: c.a,
+                b: c.b,
+                contacts: Vec::new(),
+                min_distance: f64::INFINITY,
+            });
         }
+        let x = &mut out[slot[r]];
+        x.contacts.push(c.point);
+        x.min_distance = x.min_distance.min(c.dist);
     }
-    clusters.into_iter().map(|(_, c)| c).collect()
+    out
 }
 
 #[cfg(test)]
@@ -151,6 +158,76 @@ mod tests {
         (0..n)
             .map(|k| Vector3::from(a) + Vector3::from(e) * k as f64)
             .collect()
+    }
+
+    /// The windowed join groups contacts as comparing every pair of them does (the
+    /// definition), with the same order of crossovers and of their contacts, on dense random
+    /// contact sets like those of two crumpled fibres.
+    #[test]
+    fn join_equals_all_pairs() {
+        use rand::{Rng, SeedableRng};
+        fn by_all_pairs(group: &[Contact], within: usize) -> Vec<Vec<usize>> {
+            let mut label: Vec<usize> = (0..group.len()).collect();
+            loop {
+                let mut moved = false;
+                for i in 0..group.len() {
+                    for j in 0..group.len() {
+                        if group[i].sa.abs_diff(group[j].sa) <= within
+                            && group[i].sb.abs_diff(group[j].sb) <= within
+                            && label[j] < label[i]
+                        {
+                            label[i] = label[j];
+                            moved = true;
+                        }
+                    }
+                }
+                if !moved {
+                    break;
+                }
+            }
+            let mut firsts: Vec<usize> = Vec::new();
+            let mut out: Vec<Vec<usize>> = Vec::new();
+            for (i, &l) in label.iter().enumerate() {
+                match firsts.iter().position(|&f| f == l) {
+                    Some(k) => out[k].push(i),
+                    None => {
+                        firsts.push(l);
+                        out.push(vec![i]);
+                    }
+                }
+            }
+            out
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for (n, span) in [(40, 60), (300, 200), (2000, 300)] {
+            let mut group: Vec<Contact> = (0..n)
+                .map(|k| Contact {
+                    a: 0,
+                    b: 1,
+                    sa: rng.gen_range(0..span),
+                    sb: rng.gen_range(0..span),
+                    point: Vector3::new(k as f64, 0.0, 0.0),
+                    dist: rng.gen_range(0.0..1.0),
+                })
+                .collect();
+            group.sort_by_key(|c| (c.sa, c.sb));
+            let want = by_all_pairs(&group, 4);
+            let got = join(&group, 4);
+            assert_eq!(got.len(), want.len(), "n = {n}");
+            for (x, members) in got.iter().zip(&want) {
+                let points: Vec<Vector3<f64>> = members.iter().map(|&i| group[i].point).collect();
+                assert_eq!(x.contacts, points);
+                let d = members
+                    .iter()
+                    .map(|&i| group[i].dist)
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(x.min_distance, d);
+            }
+            assert!(
+                want.len() > 1 && want.iter().any(|m| m.len() > 1),
+                "n = {n}"
+            );
+        }
     }
 
     #[test]
