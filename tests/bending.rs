@@ -241,6 +241,7 @@ fn bending_enters_the_stable_step() {
     let run = |dt: f64| -> (f64, f64) {
         let mut s = simulation(&with_text);
         s.dt = dt;
+        s.time_step.lower = None; // a fixed step
         s.state.x = displaced(&s.model.net.x0, 0.02, 5);
         s.model.forces(&s.state.x, &mut s.state.f);
         let e0 = total_energy(&s.sample());

@@ -226,6 +226,7 @@ fn interpenetrating_fibres_with_raw_lj_blow_up() {
         dt_raw
     );
     s.dt = dt_capped;
+    s.time_step.lower = None; // a fixed step
     match watch(&mut s, 2000, 10, Some(0.3)) {
         Err(b) => {
             let (e, w) = *b;

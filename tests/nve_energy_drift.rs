@@ -48,6 +48,7 @@ fn run(fraction: f64, steps: u64) -> Excursion {
     let mut sim = simulation(&scene_text());
     let bound = sim.time_step.bound.expect("bonds bound the step");
     sim.dt = fraction * bound;
+    sim.time_step.lower = None; // a fixed step
     sim.state.x = displaced(&sim.model.net.x0, 0.05, 17);
     sim.model.forces(&sim.state.x, &mut sim.state.f);
     let e0 = total_energy(&sim.sample());

@@ -134,6 +134,7 @@ fn growth(text: &str, factor: f64, bounds: f64) -> f64 {
         let bound = step.bound.unwrap();
         step.dt = factor * bound;
         step.follow = None;
+        step.lower = None;
         let mut sim = Simulation::new(m, step);
         let n = sim.state.x.len();
         let nudge = displaced(&vec![Vector3::zeros(); n], kick, 11);

@@ -730,7 +730,11 @@ fn step_warning(scene: &LoadedScene, sim: &Simulation) -> Option<String> {
              to at most {lowest} ns"
         ));
     }
-    if let Some(w) = &sim.watch {
+    if let Some(w) = sim
+        .watch
+        .as_ref()
+        .filter(|_| sim.time_step.spectral.is_some())
+    {
         return w.overrun.map(|(ratio, b, t)| match sim.time_step.follow {
             Some(_) => format!(
                 "the time step was {ratio:.3} times the spectral stable bound {b} ns found at \
@@ -743,11 +747,23 @@ fn step_warning(scene: &LoadedScene, sim: &Simulation) -> Option<String> {
             ),
         });
     }
-    let (b, t) = later?;
-    let advice = match scene.run.dt {
-        Some(_) => format!("lower `run.dt` to at most {b} ns"),
-        None => format!(
+    // Under Silling–Askari with the step following the bound: a bound below the step of its
+    // time, though above the step it fell to later.
+    let (b, t, dt) = match (later, sim.watch.and_then(|w| w.overrun)) {
+        (Some((b, t)), _) => (b, t, dt),
+        (None, Some((ratio, b, t))) => (b, t, ratio * b),
+        (None, None) => return None,
+    };
+    let advice = match (scene.run.dt, sim.time_step.lower) {
+        (Some(_), _) => format!("lower `run.dt` to at most {b} ns"),
+        (None, None) => format!(
             "lower `run.dt_fraction` to at most {:.4}",
+            scene.run.dt_fraction * b / dt
+        ),
+        (None, Some(_)) => format!(
+            "the step follows the bound only at its rechecks: lower \
+             `run.step_bound_recheck_every` (now {}), or lower `run.dt_fraction` to at most {:.4}",
+            scene.run.step_bound_recheck_every,
             scene.run.dt_fraction * b / dt
         ),
     };

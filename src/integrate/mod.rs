@@ -42,8 +42,12 @@ pub struct Simulation {
     pub bound_seen: Option<(f64, f64)>,
     /// What the relaxation before loading did, if there was one.
     pub relaxed: Option<relax::RelaxSummary>,
-    /// The step's course under the spectral bound (None under Silling–Askari).
+    /// The step's course when it can change: under the spectral bound, and under
+    /// Silling–Askari once the step has dropped to a bound met (`run.step_follows_bound`).
     pub watch: Option<StepWatch>,
+    /// Under Silling–Askari with `run.step_follows_bound`: the step to drop to, found by a
+    /// recheck, applied before the next step.
+    lower_to: Option<f64>,
     /// Seconds spent outside the effects: integration, measurement, stable-bound rechecks.
     pub clock: StepClock,
 }
@@ -92,6 +96,11 @@ fn note_bound(seen: &mut Option<(f64, f64)>, b: f64, t: f64) {
 /// A pair change that lowers the Silling–Askari bound by more than this fraction since the
 /// last spectral recheck brings the next one forward.
 pub const EARLY_RECHECK: f64 = 0.05;
+
+/// Under Silling–Askari, the step drops to the scene's fraction of a bound met once that is
+/// this much below the step (so that a bound wandering by a fraction of a percent does not
+/// change the step every few steps).
+pub const STEP_DOWN: f64 = 0.02;
 
 /// A step follows the bound down at once, up only when the bound allows this much more (so
 /// that noise in the estimate does not change it every recheck).
@@ -143,6 +152,7 @@ impl Simulation {
             bound_seen: None,
             relaxed: None,
             watch,
+            lower_to: None,
             clock: StepClock::default(),
         };
         sim.compute_forces(false);
@@ -177,14 +187,71 @@ impl Simulation {
         if let Some(Some((b, _))) = bound {
             match &mut self.watch {
                 // Under the spectral bound the Silling–Askari one only says when to look.
-                Some(w) => {
+                Some(w) if self.time_step.spectral.is_some() => {
                     if b < (1.0 - EARLY_RECHECK) * w.gershgorin {
                         w.next = w.next.min(state.step + 1);
                     }
                 }
-                None => note_bound(&mut self.bound_seen, b, state.t),
+                // The step follows the bound only at the fixed rechecks ([`Self::recheck`]),
+                // so that it never depends on when a list happened to change.
+                _ => note_bound(&mut self.bound_seen, b, state.t),
             }
         }
+    }
+
+    /// Under Silling–Askari with the step following the bound down: a bound `b` whose
+    /// fraction is more than [`STEP_DOWN`] below the step makes the step drop to that
+    /// fraction once the current step is done (not below a thousandth of the first step: see
+    /// [`Self::recheck`]).
+    fn note_lower(&mut self, b: f64) {
+        let Some(fraction) = self.time_step.lower else {
+            return;
+        };
+        if fraction * b < (1.0 - STEP_DOWN) * self.dt {
+            let target = (fraction * b).max(1e-3 * self.time_step.dt);
+            self.lower_to = Some(self.lower_to.map_or(target, |l| l.min(target)));
+        }
+    }
+
+    /// Drops the step to the bound met in the step just taken, if one was below it: the
+    /// course of the step gets a new piece from here.
+    fn apply_lower(&mut self) {
+        let Some(target) = self.lower_to.take() else {
+            return;
+        };
+        if target >= self.dt {
+            return;
+        }
+        let (step, t) = (self.state.step, self.state.t);
+        let w = self.watch.get_or_insert(StepWatch {
+            anchor_step: step,
+            anchor_t: t,
+            next: u64::MAX,
+            gershgorin: f64::INFINITY,
+            rechecks: 0,
+            lanczos_iterations: 0,
+            changes: 0,
+            dt_min: self.dt,
+            dt_max: self.dt,
+            overrun: None,
+        });
+        // The step only falls, so a bound met below the step in use now was below the step in
+        // use when it was met: the step was above it until here.
+        if let Some((b, when)) = self.bound_seen.filter(|&(b, _)| b < self.dt) {
+            let ratio = self.dt / b;
+            if w.overrun.is_none_or(|(r, _, _)| ratio > r) {
+                w.overrun = Some((ratio, b, when));
+            }
+        }
+        w.anchor_step = step;
+        w.anchor_t = t;
+        w.changes += 1;
+        w.dt_min = w.dt_min.min(target);
+        self.dt = target;
+        let left = ((self.time_step.duration - t) / target - 1e-9)
+            .ceil()
+            .max(0.0);
+        self.time_step.steps = step + left.min(stable::MAX_STEPS) as u64;
     }
 
     /// The spectral recheck when one is due: the bound at the current state, an overrun if
@@ -192,6 +259,23 @@ impl Simulation {
     /// At the `start` of the loading it always runs, and finds no overrun (no step was taken
     /// at the state it looks at).
     fn recheck(&mut self, start: bool) {
+        if self.time_step.spectral.is_none() {
+            // Under Silling–Askari with the step following the bound: the bound everywhere
+            // every `step_bound_recheck_every` steps (the checks where pairs changed only
+            // report: the step's course is a function of the state at fixed steps, whatever
+            // the neighbour lists did).
+            let every = self.time_step.recheck_every.max(1);
+            if self.time_step.lower.is_some() && !start && self.state.step.is_multiple_of(every) {
+                let clock = std::time::Instant::now();
+                if let Some((b, _)) = stable::bound_at(&self.model, &self.state.x) {
+                    note_bound(&mut self.bound_seen, b, self.state.t);
+                    self.note_lower(b);
+                    self.apply_lower();
+                }
+                self.clock.bound_s += clock.elapsed().as_secs_f64();
+            }
+            return;
+        }
         let Some(w) = self.watch.as_mut() else {
             return;
         };
@@ -273,11 +357,13 @@ impl Simulation {
         self.state.t = 0.0;
         self.state.step = 0;
         self.compute_forces(false);
-        if self.watch.is_some() {
+        if self.time_step.spectral.is_some() {
             self.recheck(true);
         } else if let Some((b, _)) = stable::bound_at(&self.model, &self.state.x) {
             note_bound(&mut self.bound_seen, b, 0.0);
+            self.note_lower(b);
         }
+        self.apply_lower();
         self.work = Trapezoid::default();
         self.grip_work = Trapezoid::default();
         self.e0 = None;

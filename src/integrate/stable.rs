@@ -33,6 +33,9 @@ pub struct TimeStep {
     /// The fraction of the bound the step follows, when the step follows the bound (no
     /// `run.dt`, spectral bound); None when the step is fixed.
     pub follow: Option<f64>,
+    /// The fraction of a lower Silling–Askari bound met during the run that the step drops
+    /// to (`run.step_follows_bound`, no `run.dt`); None when the step never drops.
+    pub lower: Option<f64>,
     /// Steps between spectral rechecks.
     pub recheck_every: u64,
 }
@@ -188,6 +191,8 @@ pub fn choose(scene: &LoadedScene, model: &Model) -> Result<TimeStep> {
         steps: steps as u64,
         duration: r.duration,
         follow: (r.dt.is_none() && spectral.is_some()).then_some(r.dt_fraction),
+        lower: (r.dt.is_none() && spectral.is_none() && r.step_follows_bound)
+            .then_some(r.dt_fraction),
         recheck_every: r.step_bound_recheck_every,
     })
 }

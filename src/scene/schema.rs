@@ -62,13 +62,24 @@ pub struct Run {
     /// Which stable bound sets the step (docs/physics.md, "The stable step").
     #[serde(default)]
     pub step_bound: StepBound,
-    /// Steps between rechecks of the spectral bound (`step_bound = "spectral"`); a recheck
-    /// also comes early when an effect's pairs change and stiffen the network.
+    /// Steps between rechecks of the spectral bound (`step_bound = "spectral"`; a recheck
+    /// also comes early when an effect's pairs change and stiffen the network), and of the
+    /// Silling–Askari bound everywhere while the step follows it (`step_follows_bound`).
     #[serde(default = "d_step_bound_recheck_every")]
     pub step_bound_recheck_every: u64,
     /// Accept a `dt` above the stable bound (with a warning).
     #[serde(default)]
     pub allow_unstable_dt: bool,
+    /// Under `silling_askari` without `dt`: when a bound met during the run (an effect's
+    /// interacting pairs changed: vdW contact forming) falls below the step, the step drops
+    /// to `dt_fraction` of it from the next step on (it never rises again). Off, the step
+    /// stays and the run fails its step check (docs/physics.md, "The stable step").
+    #[serde(default = "d_true", skip_serializing_if = "is_true")]
+    pub step_follows_bound: bool,
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

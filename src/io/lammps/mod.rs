@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::loading::LoadSetup;
 use crate::model::Model;
 use crate::network::lammps_data::{BondSource, LammpsData, MassSource};
-use crate::scene::{LoadedScene, NetworkSource, Scene};
+use crate::scene::{LoadedScene, NetworkSource, Scene, StepBound};
 use data::DataFile;
 use nalgebra::Vector3;
 use std::collections::HashMap;
@@ -153,6 +153,13 @@ pub fn compatible_scene(scene: &LoadedScene) -> (LoadedScene, Vec<String>) {
     let mut out = scene.clone();
     let mut warnings = Vec::new();
     warnings.extend(out.scene.effects.make_lammps_compatible());
+    // LAMMPS runs one fixed step, and so does the scene beside the deck (its `run.dt` is
+    // set): a run of the compatible scene without `dt` keeps its first step too. Nothing to
+    // warn about: the exported scene states its step.
+    let run = &mut out.scene.run;
+    if run.dt.is_none() && run.step_bound == StepBound::SillingAskari {
+        run.step_follows_bound = false;
+    }
     for (name, why) in scene.effects.lammps_unsupported() {
         out.scene.effects.drop_section(name);
         warnings.push(format!(
