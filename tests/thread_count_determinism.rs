@@ -189,3 +189,38 @@ fn cli_history_identical_for_one_and_two_threads() {
     assert_eq!(summary("2")["threads"], 2);
     assert_eq!(summary("1")["work_end_zJ"], summary("2")["work_end_zJ"]);
 }
+
+/// The relaxation before loading too: FIRE's power and norms are sums over every node, and
+/// a relaxed run's `relax.csv` and history are the same bytes with 1 and 2 threads.
+#[test]
+fn relaxed_run_identical_for_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = scene_text().replace(
+        "[run]\nduration = 2.0",
+        "[relax]\nmax_steps = 400\n[run]\nduration = 0.3",
+    );
+    assert!(text.contains("[relax]"));
+    std::fs::write(dir.path().join("scene.toml"), text).unwrap();
+    for t in ["1", "2"] {
+        perinet_ok(
+            dir.path(),
+            &[
+                "run",
+                "scene.toml",
+                "--out",
+                &format!("t{t}"),
+                "--threads",
+                t,
+                "--quiet",
+            ],
+        );
+    }
+    let read = |p: &str| std::fs::read(dir.path().join(p)).unwrap();
+    let relax = read("t1/relax.csv");
+    assert!(relax.split(|&b| b == b'\n').count() > 4, "FIRE took steps");
+    assert!(relax == read("t2/relax.csv"), "relax.csv bytes differ");
+    assert!(
+        read("t1/history.csv") == read("t2/history.csv"),
+        "history.csv bytes differ"
+    );
+}

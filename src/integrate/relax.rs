@@ -10,6 +10,7 @@
 //! Absent, the stage costs nothing.
 
 use super::Simulation;
+use crate::effects::det_sum;
 use crate::error::{Checker, Result};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -210,15 +211,14 @@ fn fire_mix(
     dt_max: f64,
 ) {
     let (f, v) = (&sim.state.f, &sim.state.v);
-    let (power, vv, ff) = f
-        .par_iter()
-        .zip(v.par_iter())
-        .zip(free.par_iter())
-        .map(|((f, v), m)| {
-            let f = f.component_mul(m);
-            (f.dot(v), v.norm_squared(), f.norm_squared())
-        })
-        .reduce(|| (0.0, 0.0, 0.0), |x, y| (x.0 + y.0, x.1 + y.1, x.2 + y.2));
+    // Sums over fixed chunks (`det_sum`): rayon's `reduce` adds in an order that depends on
+    // how the work was split, and a last-bit change in the mixing scale would change the
+    // relaxed state with the thread count.
+    let n = f.len();
+    let fm = |i: usize| f[i].component_mul(&free[i]);
+    let power = det_sum(n, |i| fm(i).dot(&v[i]));
+    let vv = det_sum(n, |i| v[i].norm_squared());
+    let ff = det_sum(n, |i| fm(i).norm_squared());
     if power > 0.0 {
         let a = *alpha;
         let scale = if ff > 0.0 { a * (vv / ff).sqrt() } else { 0.0 };
