@@ -243,17 +243,17 @@ pub fn run_study(name: StudyName, opts: &StudyOptions) -> Result<Vec<Outcome>> {
     let footer = format!(
         "\n---\nRuns: {} ({} reused from an identical run of this engine, {} rerun because \
          their cached result came from another engine; {} failed their checks); their wall \
-         time when they ran: {}; this command: {}. {} threads per run. Engine: `{ENGINE}`.\n",
+         time when they ran: {}; this command: {}. {} per run. Engine: `{ENGINE}`.\n",
         ctx.runs,
         ctx.reused,
         ctx.rerun_stale,
         ctx.invalid,
         human_time(ctx.run_wall_s),
         human_time(wall),
-        if opts.threads == 0 {
-            "all".to_string()
-        } else {
-            opts.threads.to_string()
+        match opts.threads {
+            0 => "All threads".to_string(),
+            1 => "1 thread".to_string(),
+            n => format!("{n} threads"),
         },
     );
     let mode = if opts.quick {

@@ -664,9 +664,25 @@ pub fn findings(d: &MapData) -> String {
             })
             .collect();
         if !share.is_empty() {
+            // A share above 1: the vdW part alone was larger than the peak net force, so the
+            // bonds across the cut then acted against it, not vdW carrying more than the load.
+            let over: Vec<String> = st
+                .iter()
+                .filter(|s| s.vdw_share.n > 0 && s.vdw_share.mean > 1.0)
+                .map(|s| level_label(s.strength, false))
+                .collect();
+            let over = if over.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " (above 100 % at {}: there the vdW part alone was larger than the \
+                     peak net force, so the bonds across the cut acted against it)",
+                    text::list(&over)
+                )
+            };
             out.push(format!(
                 "**Load and breakage ({which}).** vdW's largest share of the biaxial cut \
-                 force up to the peak: {}; bonds broken by the peak: {}.",
+                 force up to the peak: {}{over}; bonds broken by the peak: {}.",
                 share.join(", "),
                 broken.join(", ")
             ));
@@ -849,7 +865,7 @@ pub fn page(d: &MapData) -> (String, String) {
          {}\n{}\n\n\
          Columns: peak and work of case A (mean over valid seeds), A's lateral strain at the end, seeds with A < B < C, \
          C/B of the peak, saw-tooth peaks of A, B and C, biaxial W / W(no vdW), vdW's largest \
-         share of the biaxial F_x up to the peak, mean biaxial F_x after failure, invalid \
+         share of the biaxial F_x up to the peak (its largest |part| over the peak F_x), mean biaxial F_x after failure, invalid \
          runs.\n\n\
          Variants of the biaxial work ratio (the reference run without vdW has the same \
          variant applied, which matters only for the loading rate):\n\n{}\n\
