@@ -237,7 +237,10 @@ def test_the_gil_is_released_while_the_engine_runs():
 
 
 CHILD = """
-import sys, perinet
+import signal, sys, perinet
+# A child started from a shell without job control inherits SIGINT ignored, and Python then
+# installs no handler of its own: put back the one an interactive user has.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 scene = perinet.loads(open(sys.argv[1]).read())
 def cb(p):
     if p["step"] == 0:
