@@ -147,24 +147,30 @@ fn history_and_state_identical_for_one_and_two_threads() {
     assert!(one.f == two.f, "final forces differ");
 }
 
-#[test]
-fn cli_history_identical_for_one_and_two_threads() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("scene.toml"), scene_text()).unwrap();
+/// `perinet run scene.toml` in `dir` into `t1` and `t2`, with 1 and 2 threads.
+fn run_on_one_and_two_threads(dir: &std::path::Path) {
     for t in ["1", "2"] {
+        let out = format!("t{t}");
         perinet_ok(
-            dir.path(),
+            dir,
             &[
                 "run",
                 "scene.toml",
                 "--out",
-                &format!("t{t}"),
+                &out,
                 "--threads",
                 t,
                 "--quiet",
             ],
         );
     }
+}
+
+#[test]
+fn cli_history_identical_for_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("scene.toml"), scene_text()).unwrap();
+    run_on_one_and_two_threads(dir.path());
     let read = |p: &str| std::fs::read(dir.path().join(p)).unwrap();
     let h1 = read("t1/history.csv");
     assert!(h1.len() > 1000);
@@ -201,20 +207,7 @@ fn relaxed_run_identical_for_one_and_two_threads() {
     );
     assert!(text.contains("[relax]"));
     std::fs::write(dir.path().join("scene.toml"), text).unwrap();
-    for t in ["1", "2"] {
-        perinet_ok(
-            dir.path(),
-            &[
-                "run",
-                "scene.toml",
-                "--out",
-                &format!("t{t}"),
-                "--threads",
-                t,
-                "--quiet",
-            ],
-        );
-    }
+    run_on_one_and_two_threads(dir.path());
     let read = |p: &str| std::fs::read(dir.path().join(p)).unwrap();
     let relax = read("t1/relax.csv");
     assert!(relax.split(|&b| b == b'\n').count() > 4, "FIRE took steps");
