@@ -74,7 +74,8 @@ pub struct RunChecks {
     pub residual_max_zJ: f64,
     /// That over the largest grip work of the run; None when the grips did no work.
     pub residual_over_grip_work: Option<f64>,
-    /// That over the largest change of the total energy; None when nothing changed.
+    /// That over the largest change of any one form of energy (kinetic, an effect's,
+    /// released) from the start; None when nothing changed.
     pub residual_over_energy_change: Option<f64>,
     /// The bound on the residual relative to the grip work (or, without grip work, to the
     /// energy change).
@@ -102,7 +103,22 @@ impl RunChecks {
         };
         let residual = max_abs(&|r| r.energy_residual_zJ);
         let work = max_abs(&|r| r.grip_work_zJ);
-        let change = max_abs(&|r| r.grip_work_zJ - r.energy_residual_zJ);
+        // The largest change of any one form of energy (kinetic, an effect's, released)
+        // from the first row: the energy that moved between forms. (The change of the
+        // total is the grip work less the residual, which without grips is the residual
+        // itself, so it could not judge a run without grips.)
+        let change = h.rows.first().map_or(0.0, |r0| {
+            h.rows.iter().fold(0.0f64, |a, r| {
+                let forms = r.energies_zJ.iter().zip(&r0.energies_zJ);
+                forms
+                    .map(|(e, e0)| (e - e0).abs())
+                    .chain([
+                        (r.kinetic_zJ - r0.kinetic_zJ).abs(),
+                        (r.released_zJ - r0.released_zJ).abs(),
+                    ])
+                    .fold(a, f64::max)
+            })
+        });
         let over_work = (work > 0.0).then(|| residual / work);
         let over_change = (change > 0.0).then(|| residual / change);
         let tolerance = ENERGY_TOLERANCE;
@@ -218,6 +234,27 @@ mod tests {
         assert!(!c.valid && c.failed[0].contains("grip work"), "{c:?}");
         let c = RunChecks::of(&History::new(Columns::default()), true, false);
         assert!(!c.valid && c.failed[0].contains("stable bound"));
+    }
+
+    #[test]
+    fn without_grips_the_residual_is_judged_against_the_energy_that_moved() {
+        // No grip work: two fibres pulled together by vdW turn 100 zJ of vdW energy into
+        // 60 zJ of kinetic and 40 zJ of bond energy, missing the balance by `miss`.
+        let row = |s: f64, miss: f64| HistoryRow {
+            kinetic_zJ: 60.0 * s,
+            energies_zJ: vec![40.0 * s, -100.0 * s - miss],
+            energy_residual_zJ: miss,
+            ..Default::default()
+        };
+        let mut h = History::new(Columns::default());
+        h.rows = vec![row(0.0, 0.0), row(0.5, 0.2), row(1.0, 0.5)];
+        let c = RunChecks::of(&h, false, false);
+        assert_eq!(c.residual_over_grip_work, None);
+        assert_eq!(c.residual_over_energy_change, Some(0.5 / 100.5));
+        assert!(c.valid, "{c:?}");
+        h.rows.push(row(1.0, 3.0));
+        let c = RunChecks::of(&h, false, false);
+        assert!(!c.valid && c.failed[0].contains("energy change"), "{c:?}");
     }
 
     #[test]
