@@ -45,9 +45,6 @@ pub struct Simulation {
     /// The step's course when it can change: under the spectral bound, and under
     /// Silling–Askari once the step has dropped to a bound met (`run.step_follows_bound`).
     pub watch: Option<StepWatch>,
-    /// Under Silling–Askari with `run.step_follows_bound`: the step to drop to, found by a
-    /// recheck, applied before the next step.
-    lower_to: Option<f64>,
     /// Seconds spent outside the effects: integration, measurement, stable-bound rechecks.
     pub clock: StepClock,
 }
@@ -152,7 +149,6 @@ impl Simulation {
             bound_seen: None,
             relaxed: None,
             watch,
-            lower_to: None,
             clock: StepClock::default(),
         };
         sim.compute_forces(false);
@@ -201,28 +197,20 @@ impl Simulation {
 
     /// Under Silling–Askari with the step following the bound down: a bound `b` whose
     /// fraction is more than [`STEP_DOWN`] below the step makes the step drop to that
-    /// fraction once the current step is done (not below a thousandth of the first step: see
-    /// [`Self::recheck`]).
-    fn note_lower(&mut self, b: f64) {
+    /// fraction from here (not below a thousandth of the first step: see [`Self::recheck`]),
+    /// and a bound met below the step in use is an overrun.
+    fn follow_down(&mut self, b: f64) {
         let Some(fraction) = self.time_step.lower else {
             return;
         };
-        if fraction * b < (1.0 - STEP_DOWN) * self.dt {
-            let target = (fraction * b).max(1e-3 * self.time_step.dt);
-            self.lower_to = Some(self.lower_to.map_or(target, |l| l.min(target)));
-        }
-    }
-
-    /// Drops the step to the bound met in the step just taken, if one was below it: the
-    /// course of the step gets a new piece from here.
-    fn apply_lower(&mut self) {
-        let Some(target) = self.lower_to.take() else {
+        if fraction * b >= (1.0 - STEP_DOWN) * self.dt {
             return;
-        };
+        }
+        let target = (fraction * b).max(1e-3 * self.time_step.dt);
         if target >= self.dt {
             return;
         }
-        let (step, t) = (self.state.step, self.state.t);
+        let (step, t, dt) = (self.state.step, self.state.t, self.dt);
         let w = self.watch.get_or_insert(StepWatch {
             anchor_step: step,
             anchor_t: t,
@@ -231,27 +219,53 @@ impl Simulation {
             rechecks: 0,
             lanczos_iterations: 0,
             changes: 0,
-            dt_min: self.dt,
-            dt_max: self.dt,
+            dt_min: dt,
+            dt_max: dt,
             overrun: None,
         });
         // The step only falls, so a bound met below the step in use now was below the step in
         // use when it was met: the step was above it until here.
-        if let Some((b, when)) = self.bound_seen.filter(|&(b, _)| b < self.dt) {
-            let ratio = self.dt / b;
+        if let Some((b, when)) = self.bound_seen.filter(|&(b, _)| b < dt) {
+            let ratio = dt / b;
             if w.overrun.is_none_or(|(r, _, _)| ratio > r) {
                 w.overrun = Some((ratio, b, when));
             }
         }
+        self.new_piece(target);
+    }
+
+    /// The step becomes `target` from the current step on: the course of the step gets a new
+    /// piece, and the step count is what is left of the duration at it.
+    fn new_piece(&mut self, target: f64) {
+        let (step, t) = (self.state.step, self.state.t);
+        let w = self.watch.as_mut().expect("a step that changes is watched");
         w.anchor_step = step;
         w.anchor_t = t;
         w.changes += 1;
         w.dt_min = w.dt_min.min(target);
+        w.dt_max = w.dt_max.max(target);
         self.dt = target;
         let left = ((self.time_step.duration - t) / target - 1e-9)
             .ceil()
             .max(0.0);
         self.time_step.steps = step + left.min(stable::MAX_STEPS) as u64;
+    }
+
+    /// Under Silling–Askari with the step following the bound: the bound everywhere every
+    /// `step_bound_recheck_every` steps (the checks where pairs changed only report: the
+    /// step's course is a function of the state at fixed steps, whatever the neighbour lists
+    /// did).
+    fn recheck_silling_askari(&mut self) {
+        let every = self.time_step.recheck_every.max(1);
+        if self.time_step.lower.is_none() || !self.state.step.is_multiple_of(every) {
+            return;
+        }
+        let clock = std::time::Instant::now();
+        if let Some((b, _)) = stable::bound_at(&self.model, &self.state.x) {
+            note_bound(&mut self.bound_seen, b, self.state.t);
+            self.follow_down(b);
+        }
+        self.clock.bound_s += clock.elapsed().as_secs_f64();
     }
 
     /// The spectral recheck when one is due: the bound at the current state, an overrun if
@@ -260,19 +274,8 @@ impl Simulation {
     /// at the state it looks at).
     fn recheck(&mut self, start: bool) {
         if self.time_step.spectral.is_none() {
-            // Under Silling–Askari with the step following the bound: the bound everywhere
-            // every `step_bound_recheck_every` steps (the checks where pairs changed only
-            // report: the step's course is a function of the state at fixed steps, whatever
-            // the neighbour lists did).
-            let every = self.time_step.recheck_every.max(1);
-            if self.time_step.lower.is_some() && !start && self.state.step.is_multiple_of(every) {
-                let clock = std::time::Instant::now();
-                if let Some((b, _)) = stable::bound_at(&self.model, &self.state.x) {
-                    note_bound(&mut self.bound_seen, b, self.state.t);
-                    self.note_lower(b);
-                    self.apply_lower();
-                }
-                self.clock.bound_s += clock.elapsed().as_secs_f64();
+            if !start {
+                self.recheck_silling_askari();
             }
             return;
         }
@@ -305,16 +308,7 @@ impl Simulation {
                 .max(1e-3 * self.time_step.dt)
                 .min(self.time_step.duration);
             if target < dt || target > STEP_UP * dt {
-                w.anchor_step = self.state.step;
-                w.anchor_t = t;
-                w.changes += 1;
-                w.dt_min = w.dt_min.min(target);
-                w.dt_max = w.dt_max.max(target);
-                self.dt = target;
-                let left = ((self.time_step.duration - t) / target - 1e-9)
-                    .ceil()
-                    .max(0.0);
-                self.time_step.steps = self.state.step + left.min(stable::MAX_STEPS) as u64;
+                self.new_piece(target);
             }
         }
         self.clock.bound_s += clock.elapsed().as_secs_f64();
@@ -361,9 +355,8 @@ impl Simulation {
             self.recheck(true);
         } else if let Some((b, _)) = stable::bound_at(&self.model, &self.state.x) {
             note_bound(&mut self.bound_seen, b, 0.0);
-            self.note_lower(b);
+            self.follow_down(b);
         }
-        self.apply_lower();
         self.work = Trapezoid::default();
         self.grip_work = Trapezoid::default();
         self.e0 = None;
