@@ -145,3 +145,35 @@ fn free_faces_are_held_while_relaxing_and_released_for_loading() {
         assert_eq!(sim.inv_mass(), &before[..]);
     }
 }
+
+#[test]
+fn the_largest_fire_step_is_step_factor_times_the_run_step() {
+    // FIRE's step grows to `step_factor` × the run's step and no further; both settings
+    // reach the tolerance, so the factor changes the cost, not the outcome's quality.
+    let mut largest = Vec::new();
+    for factor in [1.0, 2.0] {
+        let ls = common::scene(&scene(&format!(
+            "[relax]\nforce_tolerance = 0.01\nmax_steps = 100000\nstep_factor = {factor}\n"
+        )));
+        let mut sim = perinet::integrate::Simulation::from_scene(&ls).unwrap();
+        let dt = sim.dt;
+        let (r, csv) = perinet::integrate::relax::relax(
+            &mut sim,
+            ls.relax.as_ref().unwrap(),
+            ls.loading.grip_width,
+        );
+        assert!(r.converged, "step_factor {factor}: {r:?}");
+        let dt_max = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next().unwrap().parse::<f64>().unwrap())
+            .fold(0.0, f64::max);
+        assert!(dt_max <= factor * dt, "{dt_max} above {factor} x {dt}");
+        assert!(
+            dt_max > 0.99 * factor * dt,
+            "{dt_max} never reached {factor} x {dt}"
+        );
+        largest.push((dt_max, r.steps));
+    }
+    eprintln!("{largest:?}");
+}

@@ -40,6 +40,10 @@ pub struct Relax {
     /// What holds the mat while it relaxes (docs/physics.md, "Relaxation before loading").
     #[serde(default)]
     pub hold: RelaxHold,
+    /// FIRE's largest step, in units of the run's step (docs/physics.md, "Relaxation before
+    /// loading").
+    #[serde(default = "d_step_factor")]
+    pub step_factor: f64,
 }
 
 /// What holds the network during the relaxation.
@@ -65,6 +69,9 @@ fn d_tolerance() -> f64 {
 fn d_max_steps() -> u64 {
     50_000
 }
+fn d_step_factor() -> f64 {
+    2.0
+}
 
 impl Default for Relax {
     fn default() -> Self {
@@ -75,6 +82,8 @@ impl Default for Relax {
 impl Relax {
     pub fn validate(&self, c: &Checker) -> Result<()> {
         c.positive("relax.force_tolerance", self.force_tolerance)?;
+        c.positive("relax.step_factor", self.step_factor)?;
+        c.within("relax.step_factor", self.step_factor, 0.0, MAX_STEP_FACTOR)?;
         if self.max_steps < 1 {
             return Err(c.fail("relax.max_steps", self.max_steps, "at least 1"));
         }
@@ -104,6 +113,8 @@ const F_INC: f64 = 1.1;
 const F_DEC: f64 = 0.5;
 const ALPHA_START: f64 = 0.1;
 const F_ALPHA: f64 = 0.99;
+/// Largest `step_factor`: Bitzek et al. suggest a largest FIRE step of about ten MD steps.
+const MAX_STEP_FACTOR: f64 = 10.0;
 /// Rows of `relax.csv`: one every this many steps, and the last.
 const ROW_EVERY: u64 = 100;
 
@@ -135,7 +146,7 @@ pub fn relax(sim: &mut Simulation, section: &Relax, grip_width: f64) -> (RelaxSu
         .iter()
         .map(|w| w.map(|w| if w > 0.0 { 1.0 } else { 0.0 }))
         .collect();
-    let dt_max = sim.dt;
+    let dt_max = section.step_factor * sim.dt;
     let mut dt = 0.5 * dt_max;
     let mut alpha = ALPHA_START;
     let mut positive = 0u32;

@@ -764,10 +764,11 @@ fn relaxation_text(d: &MapData) -> String {
         })
         .collect();
     format!(
-        "**Relaxation** ({method} to a largest free force of {} pN, at most {} steps, grips \
-         held): {}.",
+        "**Relaxation** ({method} to a largest free force of {} pN, at most {} steps of at most \
+         {} × the run's step, grips held): {}.",
         r.force_tolerance,
         r.max_steps,
+        r.step_factor,
         rows.join("; ")
     )
 }
