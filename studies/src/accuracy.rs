@@ -591,6 +591,42 @@ pub struct AccuracyData {
     pub knobs: Vec<KnobResult>,
     pub two_fibre: TwoFibre,
     pub estimate: Estimate,
+    /// What this study would cost on the RVE itself (none in the quick form).
+    #[serde(default)]
+    pub rve: Option<RveCost>,
+}
+
+/// This study's price on the paper's RVE (the built-in S2 scene) instead of the reduced
+/// network, at this study's own cost per node-step.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RveCost {
+    /// The RVE's nodes and steps at the default settings.
+    pub nodes: usize,
+    pub steps: u64,
+    /// Its node-steps over the reduced network's at the default settings.
+    pub factor: f64,
+    /// This study's run time (every repeat), and that times the factor (s).
+    pub study_s: f64,
+    pub rve_study_s: f64,
+}
+
+impl RveCost {
+    /// The RVE's size at the built-in scene's defaults against the reduced default `point`,
+    /// for a study that took `study_s`.
+    fn of(default: &Point, study_s: f64) -> Result<RveCost> {
+        let ls = LoadedScene::default_scene();
+        let model = Model::build(&ls)?;
+        let steps = perinet::integrate::stable::choose(&ls, &model)?.steps;
+        let nodes = model.net.nodes();
+        let factor = (nodes as f64 * steps as f64) / (default.nodes as f64 * default.steps as f64);
+        Ok(RveCost {
+            nodes,
+            steps,
+            factor,
+            study_s,
+            rve_study_s: factor * study_s,
+        })
+    }
 }
 
 /// Runs every knob's sweep (each distinct setting [`REPEATS`] times) and measures it.
@@ -678,6 +714,11 @@ pub fn measure_all(quick: bool) -> Result<AccuracyData> {
         work: carried.iter().map(|k| k.2).sum(),
         knobs: carried,
     };
+    let study_s: f64 = done.iter().flat_map(|(_, p)| &p.walls_s).sum();
+    let rve = match done.iter().find(|(k, _)| *k == Setting::studies_default()) {
+        Some((_, p)) if !quick => Some(RveCost::of(p, study_s)?),
+        _ => None,
+    };
     Ok(AccuracyData {
         engine: ENGINE.into(),
         quick,
@@ -686,6 +727,7 @@ pub fn measure_all(quick: bool) -> Result<AccuracyData> {
         knobs: results,
         two_fibre: two_fibre_sweep(quick)?,
         estimate,
+        rve,
     })
 }
 
@@ -793,6 +835,20 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
         ORDER_RANGE.0,
         ORDER_RANGE.1
     );
+    if let Some(r) = &data.rve {
+        let _ = writeln!(
+            s,
+            "**Why not the RVE itself.** The paper's RVE (the built-in S2 scene: {} nodes, {} \
+             steps at the default settings) is {:.0} times the reduced network's node-steps at \
+             the defaults. This study's runs took {} in all; at the same cost per node-step \
+             they would take {} on the RVE.\n",
+            r.nodes,
+            r.steps,
+            r.factor,
+            crate::text::human_time(r.study_s),
+            crate::text::human_time(r.rve_study_s),
+        );
+    }
     if let Some((fig, left_out)) = figure {
         let _ = writeln!(
             s,

@@ -146,6 +146,9 @@ pub struct BiCell {
     pub vdw_share: f64,
     pub broken_at_peak: f64,
     pub after: Option<AfterFailure>,
+    /// When the energy residual reached half its largest value, and the run's end (ns).
+    #[serde(default)]
+    pub residual_half: Option<(f64, f64)>,
     pub checks: RunChecks,
     pub relax: Option<RelaxSummary>,
 }
@@ -165,6 +168,7 @@ impl BiCell {
             after: r
                 .failure_time(FAILED_BELOW)
                 .and_then(|t| AfterFailure::of(&r.history, t)),
+            residual_half: r.residual_half_time(),
             checks: r.summary.checks.clone(),
             relax: r.summary.relax.clone(),
         }
@@ -408,13 +412,19 @@ fn mean_cell(s: &Spread, digits: usize) -> String {
     }
 }
 
+/// When a run's energy residual reached half its largest value, and its end (ns).
+type HalfTime = (f64, f64);
+
 /// The invalid runs per level, in words, or None.
 fn exclusions_text(d: &MapData) -> Option<String> {
-    let runs: Vec<(String, &RunChecks)> = d
+    let runs: Vec<(String, &RunChecks, Option<HalfTime>)> = d
         .uni
         .iter()
-        .map(|c| (c.m.name.clone(), &c.m.checks))
-        .chain(d.bi.iter().map(|c| (c.name.clone(), &c.checks)))
+        .map(|c| (c.m.name.clone(), &c.m.checks, c.m.residual_half))
+        .chain(
+            d.bi.iter()
+                .map(|c| (c.name.clone(), &c.checks, c.residual_half)),
+        )
         .collect();
     let bad = runs.iter().filter(|r| !r.1.valid).count();
     let bad_variants: usize = d.variants.iter().map(|v| v.invalid.len()).sum();
@@ -449,6 +459,11 @@ fn exclusions_text(d: &MapData) -> Option<String> {
         }
     }
     let reasons: Vec<String> = reasons.iter().map(|s| s.to_string()).collect();
+    let residual = residual_timing_text(
+        runs.iter()
+            .filter(|r| text::failed_kinds(r.1).contains(&text::ENERGY_FAILED))
+            .filter_map(|r| r.2),
+    );
     let variants = if bad_variants > 0 {
         format!(
             ", and {} of the variants' {} runs",
@@ -460,8 +475,8 @@ fn exclusions_text(d: &MapData) -> Option<String> {
     };
     Some(format!(
         "**Excluded.** {} of the grid{variants} fail their checks ({}; failed: {}); every \
-         table and figure marks them and no finding below rests on them. Each run's reasons \
-         are in its `summary.json` (`checks.failed`).",
+         table and figure marks them and no finding below rests on them.{residual} Each \
+         run's reasons are in its `summary.json` (`checks.failed`).",
         of_n(bad, runs.len(), "run"),
         if per_level.is_empty() {
             "the grid: none".to_string()
@@ -470,6 +485,40 @@ fn exclusions_text(d: &MapData) -> Option<String> {
         },
         list(&reasons),
     ))
+}
+
+/// When the grid runs that miss the energy balance got their residual: each run's time to
+/// half its largest residual, as a range over the runs and a share of their length.
+fn residual_timing_text(half: impl Iterator<Item = (f64, f64)>) -> String {
+    let half: Vec<(f64, f64)> = half.collect();
+    if half.is_empty() {
+        return String::new();
+    }
+    let lo = half.iter().map(|h| h.0).fold(f64::INFINITY, f64::min);
+    let hi = half.iter().map(|h| h.0).fold(f64::NEG_INFINITY, f64::max);
+    let share = half
+        .iter()
+        .map(|h| h.0 / h.1)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let when = if lo == hi {
+        format!("t = {} ns", text::num(lo, 2))
+    } else {
+        format!("t = {}–{} ns", text::num(lo, 2), text::num(hi, 2))
+    };
+    if half.len() == 1 {
+        format!(
+            " The run that misses the energy balance reached half its largest residual by \
+             {when}, {} of its length.",
+            pct(share)
+        )
+    } else {
+        format!(
+            " The {} runs that miss the energy balance reached half their largest residual \
+             by {when}, at most {} of their length.",
+            half.len(),
+            pct(share)
+        )
+    }
 }
 
 /// The findings of the map in words, from the level statistics alone.
@@ -1217,4 +1266,24 @@ pub fn run(ctx: &mut Ctx) -> Result<Report> {
         finding,
         results: serde_json::json!({ "data": data, "levels": stats }),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::residual_timing_text;
+
+    #[test]
+    fn residual_timing_names_the_range_and_the_largest_share() {
+        assert_eq!(residual_timing_text(std::iter::empty()), "");
+        let t = residual_timing_text([(0.3, 37.0), (0.12, 37.0), (18.5, 37.0)].into_iter());
+        assert!(t.contains("The 3 runs"), "{t}");
+        assert!(t.contains("t = 0.12–18.50 ns"), "{t}");
+        assert!(t.contains("at most 50.0 % of their length"), "{t}");
+        let one = residual_timing_text([(0.3, 30.0)].into_iter());
+        assert!(
+            one.contains("The run that misses") && one.contains("by t = 0.30 ns"),
+            "{one}"
+        );
+        assert!(one.contains(", 0.8 % of its length"), "{one}");
+    }
 }

@@ -266,6 +266,18 @@ impl RunResult {
     pub fn work_at(&self, t: f64) -> Option<f64> {
         measures::interp(&self.time(), &self.history.series(|r| r.work_zJ), t)
     }
+    /// When the energy residual first reached half its largest |value| (ns), and the run's
+    /// end: a residual from a start-up transient is there early. None without a residual.
+    pub fn residual_half_time(&self) -> Option<(f64, f64)> {
+        let rows = &self.history.rows;
+        let largest = rows
+            .iter()
+            .fold(0.0f64, |a, r| a.max(r.energy_residual_zJ.abs()));
+        let end = rows.last()?.time_ns;
+        rows.iter()
+            .find(|r| largest > 0.0 && r.energy_residual_zJ.abs() >= 0.5 * largest)
+            .map(|r| (r.time_ns, end))
+    }
     pub fn work_end(&self) -> f64 {
         self.history.rows.last().map_or(f64::NAN, |r| r.work_zJ)
     }

@@ -87,6 +87,9 @@ pub struct Measure {
     /// Lateral strain of the middle third at the end of the run, and the strain there.
     pub lateral_end: f64,
     pub strain_end: f64,
+    /// When the energy residual reached half its largest value, and the run's end (ns).
+    #[serde(default)]
+    pub residual_half: Option<(f64, f64)>,
     pub checks: RunChecks,
 }
 
@@ -103,6 +106,7 @@ impl Measure {
             broken_crosslinks: r.broken_crosslinks_end(),
             lateral_end,
             strain_end,
+            residual_half: r.residual_half_time(),
             checks: r.summary.checks.clone(),
         }
     }

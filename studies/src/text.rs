@@ -150,12 +150,15 @@ pub fn of_n(k: usize, n: usize, noun: &str) -> String {
     format!("{k} of {n} {noun}{}", if n == 1 { "" } else { "s" })
 }
 
+/// [`failed_kinds`]' name for a run that misses the energy balance.
+pub const ENERGY_FAILED: &str = "energy residual above the tolerance";
+
 /// Which checks a run failed, in short words.
 pub fn failed_kinds(c: &RunChecks) -> Vec<&'static str> {
     let ratio = c.residual_over_grip_work.or(c.residual_over_energy_change);
     let mut why = Vec::new();
     if ratio.is_some_and(|r| r > c.tolerance) {
-        why.push("energy residual above the tolerance");
+        why.push(ENERGY_FAILED);
     }
     if c.step_above_bound {
         why.push("time step above a stable bound");

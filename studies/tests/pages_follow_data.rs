@@ -39,6 +39,7 @@ fn measure(name: &str, peak: f64, lateral: f64, teeth: usize, checks: RunChecks)
         broken_crosslinks: 10,
         lateral_end: lateral,
         strain_end: 0.388,
+        residual_half: None,
         checks,
     }
 }
@@ -76,6 +77,7 @@ fn map_data(works: [f64; 3], lateral10: f64, abc10: bool, bi10: RunChecks) -> Ma
             vdw_share: 0.01 * k as f64,
             broken_at_peak: 10.0,
             after: None,
+            residual_half: strong.then_some((0.3, 37.0)),
             checks: if strong { bi10.clone() } else { ok() },
             relax: None,
         });
@@ -145,6 +147,35 @@ fn the_map_rests_no_finding_on_an_invalid_run() {
         "{page}"
     );
     assert!(page.contains("time step above a stable bound"), "{page}");
+    // The run failed its step check, not the energy balance: no residual timing.
+    assert!(!page.contains("misses the energy balance"), "{page}");
+}
+
+#[test]
+fn the_map_says_when_a_run_that_misses_the_energy_balance_got_its_residual() {
+    let row = |w: f64, residual: f64| perinet::measure::HistoryRow {
+        grip_work_zJ: w,
+        energy_residual_zJ: residual,
+        ..Default::default()
+    };
+    let h = History {
+        rows: vec![row(0.0, 0.0), row(10.0, 4.0), row(100.0, 5.0)],
+        ..Default::default()
+    };
+    let leaky = RunChecks::of(&h, false, false);
+    assert!(!leaky.valid);
+    let (page, _) = map::page(&map_data([100.0, 103.0, 150.0], -0.25, true, leaky));
+    assert!(
+        page.contains("energy residual above the tolerance"),
+        "{page}"
+    );
+    assert!(
+        page.contains(
+            "The run that misses the energy balance reached half its largest residual by t = \
+             0.30 ns, 0.8 % of its length."
+        ),
+        "{page}"
+    );
 }
 
 #[test]
