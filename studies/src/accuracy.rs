@@ -840,8 +840,9 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
             s,
             "**Why not the RVE itself.** The paper's RVE (the built-in S2 scene: {} nodes, {} \
              steps at the default settings) is {:.0} times the reduced network's node-steps at \
-             the defaults. This study's runs took {} in all; at the same cost per node-step \
-             they would take {} on the RVE.\n",
+             the defaults. This study's distinct settings took {} in all (every repeat; the \
+             footer counts the default once per knob); at the same cost per node-step they \
+             would take {} on the RVE.\n",
             r.nodes,
             r.steps,
             r.factor,
