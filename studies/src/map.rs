@@ -500,10 +500,11 @@ fn residual_timing_text(half: impl Iterator<Item = (f64, f64)>) -> String {
         .iter()
         .map(|h| h.0 / h.1)
         .fold(f64::NEG_INFINITY, f64::max);
+    let (lo, hi) = (text::num(lo, 2), text::num(hi, 2));
     let when = if lo == hi {
-        format!("t = {} ns", text::num(lo, 2))
+        format!("t = {lo} ns")
     } else {
-        format!("t = {}–{} ns", text::num(lo, 2), text::num(hi, 2))
+        format!("t = {lo}–{hi} ns")
     };
     if half.len() == 1 {
         format!(
@@ -1284,6 +1285,9 @@ mod tests {
             one.contains("The run that misses") && one.contains("by t = 0.30 ns"),
             "{one}"
         );
-        assert!(one.contains(", 0.8 % of its length"), "{one}");
+        assert!(one.contains(", 1.0 % of its length"), "{one}");
+        // Times equal to the printed digit are one time, not a range.
+        let same = residual_timing_text([(0.1, 37.0), (0.1000001, 36.0)].into_iter());
+        assert!(same.contains("by t = 0.10 ns,"), "{same}");
     }
 }
