@@ -273,9 +273,12 @@ impl RunResult {
         let largest = rows
             .iter()
             .fold(0.0f64, |a, r| a.max(r.energy_residual_zJ.abs()));
+        if largest == 0.0 {
+            return None;
+        }
         let end = rows.last()?.time_ns;
         rows.iter()
-            .find(|r| largest > 0.0 && r.energy_residual_zJ.abs() >= 0.5 * largest)
+            .find(|r| r.energy_residual_zJ.abs() >= 0.5 * largest)
             .map(|r| (r.time_ns, end))
     }
     pub fn work_end(&self) -> f64 {
