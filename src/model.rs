@@ -11,6 +11,7 @@ use crate::network::topology::{self, BondKind, Topology};
 use crate::network::Network;
 use crate::scene::{check_horizon, LoadedScene};
 use nalgebra::Vector3;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Quantities derived from the scene, shown by `perinet check` and in the summary. Every
@@ -312,7 +313,10 @@ impl Model {
         forces: &mut [Vector3<f64>],
     ) -> bool {
         use std::time::Instant;
-        forces.iter_mut().for_each(|f| *f = Vector3::zeros());
+        forces
+            .par_iter_mut()
+            .with_min_len(crate::effects::MIN_LEN)
+            .for_each(|f| *f = Vector3::zeros());
         let clocks = &mut self.clocks;
         let ctx = Ctx {
             net: &self.net,

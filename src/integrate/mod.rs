@@ -432,7 +432,13 @@ impl Simulation {
 
     fn first_non_finite(&self) -> Option<usize> {
         let bad = |p: &Vector3<f64>| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite());
-        if !self.state.f.par_iter().any(bad) && !self.state.x.par_iter().any(bad) {
+        let (f, x) = (&self.state.f, &self.state.x);
+        if !f
+            .par_iter()
+            .zip(x.par_iter())
+            .with_min_len(crate::effects::MIN_LEN)
+            .any(|(f, x)| bad(f) || bad(x))
+        {
             return None;
         }
         (0..self.state.f.len()).find(|&i| bad(&self.state.f[i]) || bad(&self.state.x[i]))
