@@ -17,6 +17,7 @@ use super::lj::LjLaw;
 use super::{Ctx, Effect, EffectSection, EffectState, Sections, Setup, MIN_LEN};
 use crate::error::{Checker, Result};
 use crate::neighbours::cells::CellList;
+use crate::neighbours::slack::SlackRows;
 use crate::network::topology::{BondKind, Topology};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -288,14 +289,11 @@ pub struct Vdw {
     section: VdwSection,
     /// Side of each node of the cut planes x = 0 and y = 0 (by reference position).
     side: Vec<[bool; 2]>,
-    /// The list, CSR: the pairs that always act (`off`, `nbr`), and those tagged with the
-    /// crosslink bond that decides whether they act (`toff`, `tnbr`, `ttag`). Kept apart so
-    /// that the kernel's main loop has no branch.
-    off: Vec<u32>,
-    nbr: Vec<u32>,
-    toff: Vec<u32>,
-    tnbr: Vec<u32>,
-    ttag: Vec<u32>,
+    /// The list, row by row with room to grow: the pairs that always act (`plain`), and those
+    /// tagged with the crosslink bond that decides whether they act (`tagged`: partner, tag).
+    /// Kept apart so that the kernel's main loop has no branch.
+    plain: SlackRows<u32>,
+    tagged: SlackRows<(u32, u32)>,
     /// Positions where the nodes were last binned (at a full build, or again when a node has
     /// moved more than the skin since), and the cells.
     x_build: Vec<Vector3<f64>>,
@@ -309,6 +307,8 @@ pub struct Vdw {
     /// After a row search: the nodes searched and those whose rows gained or lost them
     /// (increasing); empty after a full build or none.
     changed: Vec<u32>,
+    /// Per node, whether it is among the changed nodes being gathered (all false between).
+    mark: Vec<bool>,
     /// V_p V_q when every node has the same volume (the kernel then reads no volumes).
     vv: Option<f64>,
     crosslinked: Crosslinked,
@@ -332,17 +332,15 @@ impl Vdw {
             rule,
             section: VdwSection::default(),
             side: x0.iter().map(|p| [p.x < 0.0, p.y < 0.0]).collect(),
-            off: Vec::new(),
-            nbr: Vec::new(),
-            toff: Vec::new(),
-            tnbr: Vec::new(),
-            ttag: Vec::new(),
+            plain: SlackRows::new(),
+            tagged: SlackRows::new(),
             x_build: Vec::new(),
             cells: None,
             x_ref: Vec::new(),
             cross: [Vec::new(), Vec::new()],
             updates: 0,
             changed: Vec::new(),
+            mark: Vec::new(),
             vv: None,
             crosslinked: Crosslinked::default(),
             separated: Vec::new(),
@@ -366,22 +364,19 @@ impl Vdw {
 
     /// Number of (ordered) pairs in the list.
     pub fn list_len(&self) -> usize {
-        self.nbr.len() + self.tnbr.len()
+        self.plain.entries() + self.tagged.entries()
     }
 
     /// Node i's listed partners j with their tags (untagged first).
     fn row(&self, i: usize) -> impl Iterator<Item = (usize, u32)> + '_ {
-        let plain = self.nbr[self.off[i] as usize..self.off[i + 1] as usize]
-            .iter()
-            .map(|&j| (j as usize, UNTAGGED));
-        let tagged = (self.toff[i] as usize..self.toff[i + 1] as usize)
-            .map(|e| (self.tnbr[e] as usize, self.ttag[e]));
+        let plain = self.plain.row(i).iter().map(|&j| (j as usize, UNTAGGED));
+        let tagged = self.tagged.row(i).iter().map(|&(j, t)| (j as usize, t));
         plain.chain(tagged)
     }
 
     /// The neighbour list as unordered pairs i < j, sorted (for tests and export).
     pub fn pairs(&self) -> Vec<(u32, u32)> {
-        let mut out: Vec<(u32, u32)> = (0..self.off.len().saturating_sub(1))
+        let mut out: Vec<(u32, u32)> = (0..self.plain.rows())
             .flat_map(|i| {
                 self.row(i)
                     .filter(move |&(j, _)| j > i)
@@ -530,11 +525,10 @@ impl Vdw {
                 row
             })
             .collect();
-        let mut changed: std::collections::BTreeMap<u32, Vec<(u32, u32)>> =
-            movers.iter().copied().zip(fresh).collect();
-        for &m in movers {
+        // Rows edited: the movers' and those of the partners that gained or lost one.
+        let mut keys: Vec<u32> = movers.to_vec();
+        for (&m, new) in movers.iter().zip(&fresh) {
             let old: Vec<(u32, u32)> = self.sorted_row(m as usize);
-            let new = changed[&m].clone();
             let (mut a, mut b) = (0, 0);
             // Walk both increasing rows: a partner only in one of them gains or loses m.
             while a < old.len() || b < new.len() {
@@ -561,30 +555,61 @@ impl Vdw {
                 if movers.binary_search(&j).is_ok() {
                     continue; // its own new row already says
                 }
-                let row = changed
-                    .entry(j)
-                    .or_insert_with(|| self.sorted_row(j as usize));
-                let at = row.partition_point(|e| e.0 < m);
-                if add {
-                    row.insert(at, (m, t));
-                } else if row.get(at).is_some_and(|e| e.0 == m) {
-                    row.remove(at);
-                }
+                keys.push(j);
+                self.edit_partner(j as usize, m, t, add);
             }
+            let plain: Vec<u32> = new
+                .iter()
+                .filter(|e| e.1 == UNTAGGED)
+                .map(|e| e.0)
+                .collect();
+            let tagged: Vec<(u32, u32)> = new.iter().filter(|e| e.1 != UNTAGGED).copied().collect();
+            self.plain.set_row(m as usize, &plain);
+            self.tagged.set_row(m as usize, &tagged);
         }
-        self.replace_rows(&changed);
-        self.patch_cross(&changed.keys().copied().collect::<Vec<u32>>());
+        keys.sort_unstable();
+        keys.dedup();
+        self.patch_cross(&keys);
         for &m in movers {
             self.x_ref[m as usize] = x[m as usize];
         }
         self.updates += 1;
-        let mut changed: Vec<u32> = changed
-            .iter()
-            .flat_map(|(&i, row)| std::iter::once(i).chain(row.iter().map(|e| e.0)))
-            .collect();
-        changed.sort_unstable();
-        changed.dedup();
-        self.changed = changed;
+        // Marked, then read off in increasing order: no sort of the rows' entries.
+        let mut mark = std::mem::take(&mut self.mark);
+        mark.resize(x.len(), false);
+        for &i in &keys {
+            mark[i as usize] = true;
+            for (j, _) in self.row(i as usize) {
+                mark[j] = true;
+            }
+        }
+        self.changed.clear();
+        for (i, m) in mark.iter_mut().enumerate() {
+            if std::mem::take(m) {
+                self.changed.push(i as u32);
+            }
+        }
+        self.mark = mark;
+    }
+
+    /// Puts m (with tag t) into node j's row, or takes it out, keeping the row increasing.
+    fn edit_partner(&mut self, j: usize, m: u32, t: u32, add: bool) {
+        let plain = self.plain.row(j);
+        let at = plain.partition_point(|&e| e < m);
+        let present = plain.get(at) == Some(&m);
+        if add && t == UNTAGGED {
+            self.plain.insert(j, at, m);
+        } else if !add && present {
+            self.plain.remove(j, at);
+        } else {
+            let tagged = self.tagged.row(j);
+            let at = tagged.partition_point(|e| e.0 < m);
+            if add {
+                self.tagged.insert(j, at, (m, t));
+            } else if tagged.get(at).is_some_and(|e| e.0 == m) {
+                self.tagged.remove(j, at);
+            }
+        }
     }
 
     /// Node i's share of the stiffness (pN/nm): its listed pairs' curvature. Pairs beyond the
@@ -608,60 +633,6 @@ impl Vdw {
         let mut row: Vec<(u32, u32)> = self.row(i).map(|(j, t)| (j as u32, t)).collect();
         row.sort_unstable_by_key(|e| e.0);
         row
-    }
-
-    /// The list with the rows in `changed` replaced (each increasing in j).
-    fn replace_rows(&mut self, changed: &std::collections::BTreeMap<u32, Vec<(u32, u32)>>) {
-        let n = self.off.len() - 1;
-        let mut out = Csr {
-            off: Vec::with_capacity(n + 1),
-            nbr: Vec::with_capacity(self.nbr.len() + 64),
-            toff: Vec::with_capacity(n + 1),
-            tnbr: Vec::with_capacity(self.tnbr.len() + 16),
-            ttag: Vec::with_capacity(self.ttag.len() + 16),
-        };
-        out.off.push(0);
-        out.toff.push(0);
-        let mut next = 0usize;
-        for (&i, row) in changed {
-            let i = i as usize;
-            self.copy_rows(next..i, &mut out);
-            for &(j, t) in row {
-                if t == UNTAGGED {
-                    out.nbr.push(j);
-                } else {
-                    out.tnbr.push(j);
-                    out.ttag.push(t);
-                }
-            }
-            out.off.push(out.nbr.len() as u32);
-            out.toff.push(out.tnbr.len() as u32);
-            next = i + 1;
-        }
-        self.copy_rows(next..n, &mut out);
-        (self.off, self.nbr, self.toff, self.tnbr, self.ttag) =
-            (out.off, out.nbr, out.toff, out.tnbr, out.ttag);
-    }
-
-    /// Appends this list's rows `rows` to `out` unchanged (one copy, offsets shifted).
-    fn copy_rows(&self, rows: std::ops::Range<usize>, out: &mut Csr) {
-        if rows.is_empty() {
-            return;
-        }
-        let (next, end) = (rows.start, rows.end);
-        let (a, b) = (self.off[next] as usize, self.off[end] as usize);
-        let base = out.nbr.len() as u32;
-        out.nbr.extend_from_slice(&self.nbr[a..b]);
-        let a32 = a as u32;
-        out.off
-            .extend(self.off[next + 1..=end].iter().map(|&o| o - a32 + base));
-        let (a, b) = (self.toff[next] as usize, self.toff[end] as usize);
-        let base = out.tnbr.len() as u32;
-        out.tnbr.extend_from_slice(&self.tnbr[a..b]);
-        out.ttag.extend_from_slice(&self.ttag[a..b]);
-        let a32 = a as u32;
-        out.toff
-            .extend(self.toff[next + 1..=end].iter().map(|&o| o - a32 + base));
     }
 
     /// The pairs across the cut planes after a full build: node by node (i increasing), each
@@ -706,35 +677,22 @@ impl Vdw {
         }
     }
 
-    /// Whether a listed pair with this tag acts.
     /// Stores a freshly built list, the tagged entries apart.
     fn split(&mut self, rows: crate::neighbours::cells::Rows) {
         let n = rows.off.len().saturating_sub(1);
-        for v in [
-            &mut self.off,
-            &mut self.nbr,
-            &mut self.toff,
-            &mut self.tnbr,
-            &mut self.ttag,
-        ] {
-            v.clear();
-        }
-        self.off.push(0);
-        self.toff.push(0);
+        self.plain.clear(n, rows.nbr.len());
+        self.tagged.clear(n, 0);
         for i in 0..n {
-            for e in rows.off[i] as usize..rows.off[i + 1] as usize {
-                if rows.tag[e] == UNTAGGED {
-                    self.nbr.push(rows.nbr[e]);
-                } else {
-                    self.tnbr.push(rows.nbr[e]);
-                    self.ttag.push(rows.tag[e]);
-                }
-            }
-            self.off.push(self.nbr.len() as u32);
-            self.toff.push(self.tnbr.len() as u32);
+            let e = rows.off[i] as usize..rows.off[i + 1] as usize;
+            let row = || rows.nbr[e.clone()].iter().zip(&rows.tag[e.clone()]);
+            self.plain
+                .push_row(row().filter(|e| *e.1 == UNTAGGED).map(|e| *e.0));
+            self.tagged
+                .push_row(row().filter(|e| *e.1 != UNTAGGED).map(|(&j, &t)| (j, t)));
         }
     }
 
+    /// Whether a listed pair with this tag acts.
     #[inline(always)]
     fn active(&self, tag: u32, broken: Option<&BreakState>) -> bool {
         tag == UNTAGGED
@@ -799,7 +757,7 @@ impl Vdw {
             .enumerate()
             .for_each(|(i, fi)| {
                 let xi = x[i];
-                let plain = &self.nbr[self.off[i] as usize..self.off[i + 1] as usize];
+                let plain = self.plain.row(i);
                 let mut acc = Vector3::zeros();
                 match self.vv {
                     Some(vv) => {
@@ -819,9 +777,9 @@ impl Vdw {
                         }
                     }
                 }
-                for e in self.toff[i] as usize..self.toff[i + 1] as usize {
-                    if self.active(self.ttag[e], ctx.breaks) {
-                        acc += self.pair_force(x, ctx.volume, i, self.tnbr[e] as usize);
+                for &(j, t) in self.tagged.row(i) {
+                    if self.active(t, ctx.breaks) {
+                        acc += self.pair_force(x, ctx.volume, i, j as usize);
                     }
                 }
                 *fi += acc;
@@ -981,7 +939,7 @@ impl Effect for Vdw {
         let (r0, core) = (self.law.zero_force_distance(), self.law.r_core);
         let (mut repulsive, mut in_core, mut held_core) = (0u64, 0u64, 0u64);
         let mut closest = f64::INFINITY;
-        for i in 0..self.off.len().saturating_sub(1) {
+        for i in 0..self.plain.rows() {
             for (j, tag) in self.row(i) {
                 if j < i {
                     continue;
@@ -1020,6 +978,7 @@ impl Effect for Vdw {
     }
 
     fn save(&self) -> EffectState {
+        let ((off, nbr), (toff, tagged)) = (self.plain.packed(), self.tagged.packed());
         EffectState {
             floats: vec![
                 (
@@ -1035,11 +994,17 @@ impl Effect for Vdw {
             counts: vec![
                 ("rebuilds".into(), vec![self.rebuilds]),
                 ("updates".into(), vec![self.updates]),
-                ("list_off".into(), wide(&self.off)),
-                ("list_nbr".into(), wide(&self.nbr)),
-                ("list_toff".into(), wide(&self.toff)),
-                ("list_tnbr".into(), wide(&self.tnbr)),
-                ("list_ttag".into(), wide(&self.ttag)),
+                ("list_off".into(), wide(&off)),
+                ("list_nbr".into(), wide(&nbr)),
+                ("list_toff".into(), wide(&toff)),
+                (
+                    "list_tnbr".into(),
+                    tagged.iter().map(|e| e.0 as u64).collect(),
+                ),
+                (
+                    "list_ttag".into(),
+                    tagged.iter().map(|e| e.1 as u64).collect(),
+                ),
                 (
                     "separated".into(),
                     self.separated.iter().map(|&s| s as u64).collect(),
@@ -1100,7 +1065,18 @@ impl Effect for Vdw {
             {
                 return Err(bad());
             }
-            (self.off, self.nbr, self.toff, self.tnbr, self.ttag) = (off, nbr, toff, tnbr, ttag);
+            let n = x.len();
+            self.plain.clear(n, nbr.len());
+            self.tagged.clear(n, tnbr.len());
+            for i in 0..n {
+                let (e, t) = (
+                    off[i] as usize..off[i + 1] as usize,
+                    toff[i] as usize..toff[i + 1] as usize,
+                );
+                self.plain.push_row(nbr[e].iter().copied());
+                self.tagged
+                    .push_row(tnbr[t.clone()].iter().copied().zip(ttag[t].iter().copied()));
+            }
             self.x_ref = points(xr);
             self.find_cross();
         }
@@ -1186,15 +1162,6 @@ fn keep(xl: &Crosslinked, rule: BondedPairs, tags: bool, i: usize, j: u32) -> Op
 
 fn wide(v: &[u32]) -> Vec<u64> {
     v.iter().map(|&e| e as u64).collect()
-}
-
-/// A list being assembled (the layout of [`Vdw`]'s).
-struct Csr {
-    off: Vec<u32>,
-    nbr: Vec<u32>,
-    toff: Vec<u32>,
-    tnbr: Vec<u32>,
-    ttag: Vec<u32>,
 }
 
 /// What the list needs before forces at a new position (see [`Vdw::upkeep`]).
