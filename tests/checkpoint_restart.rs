@@ -91,10 +91,14 @@ fn killed_and_resumed(text: &str) -> serde_json::Value {
     let rows = want.iter().filter(|&&b| b == b'\n').count();
     assert!(rows > 100, "history has {rows} lines");
 
-    // Kill at several moments spread over the run, resuming each time from what is left.
+    // Kill four times, each run soon after it has written a checkpoint beyond the last
+    // one (so every kill leaves progress to resume from), at a different delay after that
+    // write: a fixed fraction of the whole run's time raced the process start-up and the
+    // resumed runs' head start, and on a fast machine the runs ended before their kill.
     let out = dir.path().join("killed");
     let mut kills = 0;
-    for frac in [0.15, 0.35, 0.55, 0.8] {
+    for delay_ms in [0u64, 1, 2, 4] {
+        let last = perinet_checkpoint_step(&out);
         let mut c = perinet();
         c.args([
             "run",
@@ -107,7 +111,14 @@ fn killed_and_resumed(text: &str) -> serde_json::Value {
             out.to_str().unwrap(),
         ]);
         let mut child = c.spawn().unwrap();
-        std::thread::sleep(full.mul_f64(frac).max(Duration::from_millis(30)));
+        let deadline = Instant::now() + full.mul_f64(20.0).max(Duration::from_secs(60));
+        while child.try_wait().unwrap().is_none()
+            && perinet_checkpoint_step(&out) <= last
+            && Instant::now() < deadline
+        {
+            std::thread::sleep(Duration::from_micros(200));
+        }
+        std::thread::sleep(Duration::from_millis(delay_ms));
         if child.try_wait().unwrap().is_none() {
             child.kill().unwrap(); // SIGKILL on Unix
             kills += 1;
@@ -123,8 +134,8 @@ fn killed_and_resumed(text: &str) -> serde_json::Value {
         }
     }
     assert!(
-        kills >= 2,
-        "only {kills} runs were killed before they ended: the test did not test"
+        kills >= 3,
+        "only {kills} of 4 runs were killed before they ended: the test did not test"
     );
     let before = perinet_checkpoint_step(&out);
     assert!(before > 0, "no checkpoint was left by the killed runs");
