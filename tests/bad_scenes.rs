@@ -395,6 +395,16 @@ const CASES: &[Case] = &[
         names_scene: true,
     },
     Case {
+        file: "relax_step_factor_zero",
+        fragments: &["field `relax.step_factor` = 0", "in (0, 10]"],
+        names_scene: true,
+    },
+    Case {
+        file: "relax_step_factor_above_ten",
+        fragments: &["field `relax.step_factor` = 12", "in (0, 10]"],
+        names_scene: true,
+    },
+    Case {
         file: "run_dt_negative",
         fragments: &["field `run.dt` = -0.001", "a finite number > 0"],
         names_scene: true,

@@ -369,6 +369,32 @@ where
     partial.iter().sum()
 }
 
+/// [`det_sum`] of `N` sums at once, read in one pass: each sum adds the same terms in the
+/// same order as its own `det_sum` would, so each result is bitwise the same.
+pub fn det_sums<const N: usize, F>(n: usize, term: F) -> [f64; N]
+where
+    F: Fn(usize) -> [f64; N] + Sync,
+{
+    use rayon::prelude::*;
+    const CHUNK: usize = 4096;
+    // `Sum for f64` starts from -0.0; so do these, for the same result on every input.
+    let add = |mut acc: [f64; N], t: [f64; N]| {
+        for (a, t) in acc.iter_mut().zip(t) {
+            *a += t;
+        }
+        acc
+    };
+    let partial: Vec<[f64; N]> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            (c * CHUNK..((c + 1) * CHUNK).min(n))
+                .map(&term)
+                .fold([-0.0; N], add)
+        })
+        .collect();
+    partial.into_iter().fold([-0.0; N], add)
+}
+
 /// Rayon chunk size for per-node and per-bond loops: large enough that scheduling does not
 /// dominate the few nanoseconds of work per item.
 pub(crate) const MIN_LEN: usize = 2048;
@@ -390,4 +416,34 @@ pub(crate) fn pair_stiffness_product(
     }
     let along = d * (d.dot(&w) / r2);
     along * axial.max(0.0) + (w - along) * transverse.max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Each of `det_sums`' sums is bitwise its own `det_sum`, over several chunks, a partial
+    /// last one, signed zeros and a range of magnitudes.
+    #[test]
+    fn det_sums_are_bitwise_det_sum() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        for n in [0usize, 1, 4095, 4096, 4097, 20_000] {
+            let t: Vec<[f64; 3]> = (0..n)
+                .map(|i| {
+                    let e = rng.gen_range(-30..30);
+                    [
+                        rng.gen_range(-1.0..1.0) * 2f64.powi(e),
+                        if i % 7 == 0 { -0.0 } else { rng.gen() },
+                        -0.0,
+                    ]
+                })
+                .collect();
+            let all = det_sums(n, |i| t[i]);
+            for (k, got) in all.iter().enumerate() {
+                let want = det_sum(n, |i| t[i][k]);
+                assert_eq!(got.to_bits(), want.to_bits(), "n = {n}, sum {k}");
+            }
+        }
+    }
 }

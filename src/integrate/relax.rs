@@ -10,7 +10,7 @@
 //! Absent, the stage costs nothing.
 
 use super::Simulation;
-use crate::effects::det_sum;
+use crate::effects::det_sums;
 use crate::error::{Checker, Result};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -82,8 +82,14 @@ impl Default for Relax {
 impl Relax {
     pub fn validate(&self, c: &Checker) -> Result<()> {
         c.positive("relax.force_tolerance", self.force_tolerance)?;
-        c.positive("relax.step_factor", self.step_factor)?;
-        c.within("relax.step_factor", self.step_factor, 0.0, MAX_STEP_FACTOR)?;
+        let f = self.step_factor;
+        if !(f.is_finite() && f > 0.0 && f <= MAX_STEP_FACTOR) {
+            return Err(c.fail(
+                "relax.step_factor",
+                f,
+                &format!("in (0, {MAX_STEP_FACTOR}] (times the run's step)"),
+            ));
+        }
         if self.max_steps < 1 {
             return Err(c.fail("relax.max_steps", self.max_steps, "at least 1"));
         }
@@ -222,14 +228,15 @@ fn fire_mix(
     dt_max: f64,
 ) {
     let (f, v) = (&sim.state.f, &sim.state.v);
-    // Sums over fixed chunks (`det_sum`): rayon's `reduce` adds in an order that depends on
+    // Sums over fixed chunks (`det_sums`): rayon's `reduce` adds in an order that depends on
     // how the work was split, and a last-bit change in the mixing scale would change the
     // relaxed state with the thread count.
     let n = f.len();
     let fm = |i: usize| f[i].component_mul(&free[i]);
-    let power = det_sum(n, |i| fm(i).dot(&v[i]));
-    let vv = det_sum(n, |i| v[i].norm_squared());
-    let ff = det_sum(n, |i| fm(i).norm_squared());
+    let [power, vv, ff] = det_sums(n, |i| {
+        let fi = fm(i);
+        [fi.dot(&v[i]), v[i].norm_squared(), fi.norm_squared()]
+    });
     if power > 0.0 {
         let a = *alpha;
         let scale = if ff > 0.0 { a * (vv / ff).sqrt() } else { 0.0 };
