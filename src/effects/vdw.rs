@@ -332,8 +332,8 @@ impl Vdw {
             rule,
             section: VdwSection::default(),
             side: x0.iter().map(|p| [p.x < 0.0, p.y < 0.0]).collect(),
-            plain: SlackRows::new(),
-            tagged: SlackRows::new(),
+            plain: SlackRows::default(),
+            tagged: SlackRows::default(),
             x_build: Vec::new(),
             cells: None,
             x_ref: Vec::new(),
@@ -527,6 +527,7 @@ impl Vdw {
             .collect();
         // Rows edited: the movers' and those of the partners that gained or lost one.
         let mut keys: Vec<u32> = movers.to_vec();
+        let (mut plain, mut tagged) = (Vec::new(), Vec::new());
         for (&m, new) in movers.iter().zip(&fresh) {
             let old: Vec<(u32, u32)> = self.sorted_row(m as usize);
             let (mut a, mut b) = (0, 0);
@@ -558,12 +559,15 @@ impl Vdw {
                 keys.push(j);
                 self.edit_partner(j as usize, m, t, add);
             }
-            let plain: Vec<u32> = new
-                .iter()
-                .filter(|e| e.1 == UNTAGGED)
-                .map(|e| e.0)
-                .collect();
-            let tagged: Vec<(u32, u32)> = new.iter().filter(|e| e.1 != UNTAGGED).copied().collect();
+            plain.clear();
+            tagged.clear();
+            for &e in new {
+                if e.1 == UNTAGGED {
+                    plain.push(e.0);
+                } else {
+                    tagged.push(e);
+                }
+            }
             self.plain.set_row(m as usize, &plain);
             self.tagged.set_row(m as usize, &tagged);
         }
@@ -1065,18 +1069,9 @@ impl Effect for Vdw {
             {
                 return Err(bad());
             }
-            let n = x.len();
-            self.plain.clear(n, nbr.len());
-            self.tagged.clear(n, tnbr.len());
-            for i in 0..n {
-                let (e, t) = (
-                    off[i] as usize..off[i + 1] as usize,
-                    toff[i] as usize..toff[i + 1] as usize,
-                );
-                self.plain.push_row(nbr[e].iter().copied());
-                self.tagged
-                    .push_row(tnbr[t.clone()].iter().copied().zip(ttag[t].iter().copied()));
-            }
+            let tagged: Vec<(u32, u32)> = tnbr.into_iter().zip(ttag).collect();
+            self.plain = SlackRows::from_packed(&off, &nbr);
+            self.tagged = SlackRows::from_packed(&toff, &tagged);
             self.x_ref = points(xr);
             self.find_cross();
         }

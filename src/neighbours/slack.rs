@@ -7,7 +7,7 @@
 //! rows are packed again. Only a row's entries and their order are ever seen (never where it
 //! lies), so the forces summed over them do not depend on the edits' history.
 
-/// Slots of room a row of `len` entries gets: a quarter more, and at least two.
+/// Slots a row of `len` entries gets: its entries, a quarter more, and two more.
 #[inline]
 fn room(len: usize) -> usize {
     len + len / 4 + 2
@@ -24,15 +24,16 @@ pub struct SlackRows<T> {
 }
 
 impl<T: Copy + Default> SlackRows<T> {
-    /// No rows.
-    pub fn new() -> Self {
-        SlackRows {
-            start: Vec::new(),
-            len: Vec::new(),
-            cap: Vec::new(),
-            data: Vec::new(),
-            live: 0,
+    /// The rows of a plain CSR (offsets, rows + 1 of them, and entries): the inverse of
+    /// [`Self::packed`].
+    pub fn from_packed(off: &[u32], data: &[T]) -> Self {
+        let mut rows = Self::default();
+        let n = off.len().saturating_sub(1);
+        rows.clear(n, data.len());
+        for w in off.windows(2) {
+            rows.push_row(data[w[0] as usize..w[1] as usize].iter().copied());
         }
+        rows
     }
 
     /// Empties the store, keeping its memory, for `rows` rows to be pushed.
@@ -162,7 +163,7 @@ mod tests {
         let mut plain: Vec<Vec<u32>> = (0..50)
             .map(|_| (0..rng.gen_range(0..6)).map(|_| rng.gen()).collect())
             .collect();
-        let mut rows = SlackRows::new();
+        let mut rows = SlackRows::default();
         rows.clear(plain.len(), 0);
         for r in &plain {
             rows.push_row(r.iter().copied());
@@ -205,6 +206,10 @@ mod tests {
         let (off, data) = rows.packed();
         assert_eq!(data, plain.concat());
         assert_eq!(off.len(), plain.len() + 1);
+        let back = SlackRows::from_packed(&off, &data);
+        for (i, r) in plain.iter().enumerate() {
+            assert_eq!(back.row(i), &r[..]);
+        }
         rows.pack();
         assert_eq!(rows.packed().1, plain.concat());
         assert_eq!(
