@@ -388,9 +388,10 @@ impl Effect for Angles {
     }
 
     fn add_stiffness_at(&self, x: &[Vector3<f64>], ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
-        for (kp, &p) in k.iter_mut().zip(nodes) {
-            self.node_stiffness(x, ctx, p as usize, kp);
-        }
+        k.par_iter_mut()
+            .zip(nodes.par_iter())
+            .with_min_len(super::MIN_LEN_NODES_AT)
+            .for_each(|(kp, &p)| self.node_stiffness(x, ctx, p as usize, kp));
     }
 
     fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64 {

@@ -395,6 +395,10 @@ where
     partial.into_iter().fold([-0.0; N], add)
 }
 
+/// Rayon chunk size for a per-node loop over some nodes' stiffness ([`Effect::add_stiffness_at`]):
+/// each node reads its rows or bonds, a few hundred nanoseconds of work.
+pub(crate) const MIN_LEN_NODES_AT: usize = 256;
+
 /// Rayon chunk size for per-node and per-bond loops: large enough that scheduling does not
 /// dominate the few nanoseconds of work per item.
 pub(crate) const MIN_LEN: usize = 2048;

@@ -850,9 +850,10 @@ impl Effect for Vdw {
     }
 
     fn add_stiffness_at(&self, x: &[Vector3<f64>], ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
-        for (kp, &p) in k.iter_mut().zip(nodes) {
-            *kp += self.node_stiffness(x, ctx, p as usize);
-        }
+        k.par_iter_mut()
+            .zip(nodes.par_iter())
+            .with_min_len(super::MIN_LEN_NODES_AT)
+            .for_each(|(kp, &p)| *kp += self.node_stiffness(x, ctx, p as usize));
     }
 
     fn changed_nodes(&self) -> &[u32] {

@@ -473,9 +473,10 @@ impl Effect for Bonds {
     }
 
     fn add_stiffness_at(&self, _x: &[Vector3<f64>], ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
-        for (kp, &p) in k.iter_mut().zip(nodes) {
-            *kp += self.node_stiffness(ctx, p as usize);
-        }
+        k.par_iter_mut()
+            .zip(nodes.par_iter())
+            .with_min_len(super::MIN_LEN_NODES_AT)
+            .for_each(|(kp, &p)| *kp += self.node_stiffness(ctx, p as usize));
     }
 
     /// Per bond at p: axial stiffness k (intact) plus κk in the contact branch; transverse
