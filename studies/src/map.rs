@@ -17,7 +17,7 @@ use crate::accuracy::{Estimate, Of};
 use crate::framework::{Ctx, Report};
 use crate::measures::AfterFailure;
 use crate::plot::{self, Figure, Heatmap, Series};
-use crate::run::{RunResult, VdwNumbers};
+use crate::run::{HalfTime, RunResult, VdwNumbers};
 use crate::s6::{self, Case, Measure};
 use crate::scenes;
 use crate::stats::Spread;
@@ -148,7 +148,7 @@ pub struct BiCell {
     pub after: Option<AfterFailure>,
     /// When the energy residual reached half its largest value, and the run's end (ns).
     #[serde(default)]
-    pub residual_half: Option<(f64, f64)>,
+    pub residual_half: Option<HalfTime>,
     pub checks: RunChecks,
     pub relax: Option<RelaxSummary>,
 }
@@ -411,9 +411,6 @@ fn mean_cell(s: &Spread, digits: usize) -> String {
         )
     }
 }
-
-/// When a run's energy residual reached half its largest value, and its end (ns).
-type HalfTime = (f64, f64);
 
 /// The invalid runs per level, in words, or None.
 fn exclusions_text(d: &MapData) -> Option<String> {

@@ -51,6 +51,9 @@ pub enum Origin {
     Copied(PathBuf),
 }
 
+/// When a run's energy residual reached half its largest |value|, and the run's end (ns).
+pub type HalfTime = (f64, f64);
+
 /// `reused_from.json`: the folder a copied run came from.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ReusedFrom {
@@ -268,7 +271,7 @@ impl RunResult {
     }
     /// When the energy residual first reached half its largest |value| (ns), and the run's
     /// end: a residual from a start-up transient is there early. None without a residual.
-    pub fn residual_half_time(&self) -> Option<(f64, f64)> {
+    pub fn residual_half_time(&self) -> Option<HalfTime> {
         let rows = &self.history.rows;
         let largest = rows
             .iter()

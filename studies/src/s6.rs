@@ -11,7 +11,7 @@ use crate::framework::{snapshot_figure, Ctx, Report};
 use crate::measures::sawtooth_peaks;
 use crate::paper;
 use crate::plot::{self, Figure, Mark, Series};
-use crate::run::{RunResult, VdwNumbers};
+use crate::run::{HalfTime, RunResult, VdwNumbers};
 use crate::scenes::{self, QUICK_L};
 use crate::stats::Spread;
 use crate::text::{self, force_unit, of_n, table, Cmp};
@@ -89,7 +89,7 @@ pub struct Measure {
     pub strain_end: f64,
     /// When the energy residual reached half its largest value, and the run's end (ns).
     #[serde(default)]
-    pub residual_half: Option<(f64, f64)>,
+    pub residual_half: Option<HalfTime>,
     pub checks: RunChecks,
 }
 
