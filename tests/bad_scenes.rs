@@ -395,16 +395,6 @@ const CASES: &[Case] = &[
         names_scene: true,
     },
     Case {
-        file: "relax_step_factor_zero",
-        fragments: &["field `relax.step_factor` = 0", "in (0, 10]"],
-        names_scene: true,
-    },
-    Case {
-        file: "relax_step_factor_above_ten",
-        fragments: &["field `relax.step_factor` = 12", "in (0, 10]"],
-        names_scene: true,
-    },
-    Case {
         file: "run_dt_negative",
         fragments: &["field `run.dt` = -0.001", "a finite number > 0"],
         names_scene: true,
@@ -417,6 +407,16 @@ const CASES: &[Case] = &[
     Case {
         file: "run_dt_fraction_above_one",
         fragments: &["field `run.dt_fraction` = 1.5", "in (0, 1]"],
+        names_scene: true,
+    },
+    Case {
+        file: "relax_step_factor_zero",
+        fragments: &["field `relax.step_factor` = 0", "in (0, 10]"],
+        names_scene: true,
+    },
+    Case {
+        file: "relax_step_factor_above_ten",
+        fragments: &["field `relax.step_factor` = 12", "in (0, 10]"],
         names_scene: true,
     },
     Case {
