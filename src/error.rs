@@ -102,6 +102,15 @@ impl Checker<'_> {
             Err(self.fail(field, v, "a finite number >= 0"))
         }
     }
+    /// `v` in the half-open (0, hi]; `unit` follows the range in the message (e.g. " (times
+    /// the run's step)"), empty for none.
+    pub fn in_zero_to(&self, field: &str, v: f64, hi: f64, unit: &str) -> Result<()> {
+        if v.is_finite() && v > 0.0 && v <= hi {
+            Ok(())
+        } else {
+            Err(self.fail(field, v, &format!("in (0, {hi}]{unit}")))
+        }
+    }
     pub fn within(&self, field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
         if v.is_finite() && v >= lo && v <= hi {
             Ok(())

@@ -359,14 +359,7 @@ pub fn det_sum<F>(n: usize, term: F) -> f64
 where
     F: Fn(usize) -> f64 + Sync,
 {
-    use rayon::prelude::*;
-    const CHUNK: usize = 4096;
-    let chunks = n.div_ceil(CHUNK);
-    let partial: Vec<f64> = (0..chunks)
-        .into_par_iter()
-        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&term).sum())
-        .collect();
-    partial.iter().sum()
+    det_sums(n, |i| [term(i)])[0]
 }
 
 /// [`det_sum`] of `N` sums at once, read in one pass: each sum adds the same terms in the
@@ -427,10 +420,11 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
-    /// Each of `det_sums`' sums is bitwise its own `det_sum`, over several chunks, a partial
-    /// last one, signed zeros and a range of magnitudes.
+    /// Each of `det_sums`' sums (and `det_sum`, its one-sum case) is bitwise the serial sum of
+    /// fixed 4096-term chunks added in order, as `Iterator::sum` gives it, over several
+    /// chunks, a partial last one, signed zeros and a range of magnitudes.
     #[test]
-    fn det_sums_are_bitwise_det_sum() {
+    fn det_sums_are_bitwise_the_chunked_serial_sum() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(3);
         for n in [0usize, 1, 4095, 4096, 4097, 20_000] {
             let t: Vec<[f64; 3]> = (0..n)
@@ -445,8 +439,14 @@ mod tests {
                 .collect();
             let all = det_sums(n, |i| t[i]);
             for (k, got) in all.iter().enumerate() {
-                let want = det_sum(n, |i| t[i][k]);
+                let partial: Vec<f64> = t
+                    .chunks(4096)
+                    .map(|c| c.iter().map(|t| t[k]).sum())
+                    .collect();
+                let want: f64 = partial.iter().sum();
                 assert_eq!(got.to_bits(), want.to_bits(), "n = {n}, sum {k}");
+                let one = det_sum(n, |i| t[i][k]);
+                assert_eq!(one.to_bits(), want.to_bits(), "det_sum, n = {n}, sum {k}");
             }
         }
     }

@@ -508,28 +508,43 @@ impl Vdw {
         let cells = self.cells.as_ref().expect("a full build came first");
         let (xl, rule) = (&self.crosslinked, self.rule);
         // Each mover's new row: the binned positions are within `far` of where the nodes are.
-        let fresh: Vec<Vec<(u32, u32)>> = movers
-            .par_iter()
-            .with_min_len(64)
-            .map(|&m| {
-                let (xm, fm) = (x[m as usize], fibre[m as usize]);
-                let mut row = Vec::new();
-                cells.near(&xm, reach + far, |j, f| {
-                    if f != fm && (x[j as usize] - xm).norm_squared() <= r2 {
-                        if let Some(t) = keep(xl, rule, tags, m as usize, j) {
-                            row.push((j, t));
+        // Searched in chunks of movers, each chunk's rows one after another in one vector.
+        const CHUNK: usize = 64;
+        // (the chunk's rows, one after another; where each ends)
+        type Searched = (Vec<(u32, u32)>, Vec<u32>);
+        let chunks: Vec<Searched> = movers
+            .par_chunks(CHUNK)
+            .map(|ms| {
+                let (mut rows, mut ends) = (Vec::new(), Vec::with_capacity(ms.len()));
+                for &m in ms {
+                    let (xm, fm) = (x[m as usize], fibre[m as usize]);
+                    let at = rows.len();
+                    cells.near(&xm, reach + far, |j, f| {
+                        if f != fm && (x[j as usize] - xm).norm_squared() <= r2 {
+                            if let Some(t) = keep(xl, rule, tags, m as usize, j) {
+                                rows.push((j, t));
+                            }
                         }
-                    }
-                });
-                row.sort_unstable_by_key(|e| e.0);
-                row
+                    });
+                    rows[at..].sort_unstable_by_key(|e| e.0);
+                    ends.push(rows.len() as u32);
+                }
+                (rows, ends)
             })
             .collect();
+        let fresh = chunks.iter().flat_map(|(rows, ends)| {
+            let mut at = 0;
+            ends.iter().map(move |&end| {
+                let row = &rows[at..end as usize];
+                at = end as usize;
+                row
+            })
+        });
         // Rows edited: the movers' and those of the partners that gained or lost one.
         let mut keys: Vec<u32> = movers.to_vec();
-        let (mut plain, mut tagged) = (Vec::new(), Vec::new());
-        for (&m, new) in movers.iter().zip(&fresh) {
-            let old: Vec<(u32, u32)> = self.sorted_row(m as usize);
+        let (mut plain, mut tagged, mut old) = (Vec::new(), Vec::new(), Vec::new());
+        for (&m, new) in movers.iter().zip(fresh) {
+            self.sorted_row(m as usize, &mut old);
             let (mut a, mut b) = (0, 0);
             // Walk both increasing rows: a partner only in one of them gains or loses m.
             while a < old.len() || b < new.len() {
@@ -632,11 +647,11 @@ impl Vdw {
         sum
     }
 
-    /// Node i's row as (j, tag), increasing in j.
-    fn sorted_row(&self, i: usize) -> Vec<(u32, u32)> {
-        let mut row: Vec<(u32, u32)> = self.row(i).map(|(j, t)| (j as u32, t)).collect();
+    /// Node i's row as (j, tag), increasing in j, into `row`.
+    fn sorted_row(&self, i: usize, row: &mut Vec<(u32, u32)>) {
+        row.clear();
+        row.extend(self.row(i).map(|(j, t)| (j as u32, t)));
         row.sort_unstable_by_key(|e| e.0);
-        row
     }
 
     /// The pairs across the cut planes after a full build: node by node (i increasing), each
@@ -1260,11 +1275,13 @@ mod tests {
             }
             v.maintain(&x, &net.fibre, &topo, false);
             let listed = v.pairs();
+            let (mut row, mut back) = (Vec::new(), Vec::new());
             for i in 0..n {
-                let row = v.sorted_row(i);
+                v.sorted_row(i, &mut row);
                 assert!(row.windows(2).all(|w| w[0].0 < w[1].0));
                 for &(j, _) in &row {
-                    assert!(v.sorted_row(j as usize).iter().any(|e| e.0 == i as u32));
+                    v.sorted_row(j as usize, &mut back);
+                    assert!(back.iter().any(|e| e.0 == i as u32));
                 }
                 for j in i + 1..n {
                     if net.fibre[i] != net.fibre[j] && (x[j] - x[i]).norm_squared() <= cut2 {

@@ -872,6 +872,13 @@ impl ForcePeaks {
     }
 }
 
+/// The checks a run's summary gives (energy balance, step bound, finite, relaxation), for a
+/// run that a study drives step by step in memory, on the history `h` it sampled
+/// ([`Simulation::sample`] at its rows).
+pub fn checks(scene: &LoadedScene, sim: &Simulation, h: &History) -> crate::measure::RunChecks {
+    run_checks(h, sim, step_warning(scene, sim).is_some(), None)
+}
+
 /// The run's own checks on its history `h` (energy balance, step bound, finite), failed too
 /// when the relaxation before loading did not converge.
 fn run_checks(

@@ -82,14 +82,12 @@ impl Default for Relax {
 impl Relax {
     pub fn validate(&self, c: &Checker) -> Result<()> {
         c.positive("relax.force_tolerance", self.force_tolerance)?;
-        let f = self.step_factor;
-        if !(f.is_finite() && f > 0.0 && f <= MAX_STEP_FACTOR) {
-            return Err(c.fail(
-                "relax.step_factor",
-                f,
-                &format!("in (0, {MAX_STEP_FACTOR}] (times the run's step)"),
-            ));
-        }
+        c.in_zero_to(
+            "relax.step_factor",
+            self.step_factor,
+            MAX_STEP_FACTOR,
+            " (times the run's step)",
+        )?;
         if self.max_steps < 1 {
             return Err(c.fail("relax.max_steps", self.max_steps, "at least 1"));
         }

@@ -40,9 +40,7 @@ fn validate_run(c: &Checker, r: &Run) -> Result<()> {
             return Err(c.fail("run.dt", dt, "at most `run.duration`"));
         }
     }
-    if !(r.dt_fraction.is_finite() && r.dt_fraction > 0.0 && r.dt_fraction <= 1.0) {
-        return Err(c.fail("run.dt_fraction", r.dt_fraction, "in (0, 1]"));
-    }
+    c.in_zero_to("run.dt_fraction", r.dt_fraction, 1.0, "")?;
     if !(1..=1_000_000).contains(&r.step_bound_recheck_every) {
         return Err(c.fail(
             "run.step_bound_recheck_every",
