@@ -39,6 +39,11 @@ pub const ORDER_RANGE: (f64, f64) = (0.5, 4.0);
 /// A setting is recommended when it is within this relative error of the reference on both
 /// peak force and work (the cheapest such setting).
 pub const RECOMMEND_WITHIN: f64 = 0.02;
+/// The name of the time-step knob (the spectral sweep's errors are against its reference).
+const DT_KNOB: &str = "dt fraction";
+/// The spectral sweep's name in `accuracy.csv` and the figure (its errors there: against the
+/// Silling–Askari default in the CSV, against the converged values in the figure).
+const SPECTRAL_KNOB: &str = "fraction of the spectral bound";
 /// File of the estimate in the study folder.
 pub const ESTIMATE_FILE: &str = "default_error.json";
 
@@ -51,6 +56,10 @@ pub struct Setting {
     pub cutoff: f64,
     pub skin: f64,
     pub dt_fraction: f64,
+    /// The step from the spectral bound (`run.step_bound = "spectral"`) instead of
+    /// Silling–Askari's.
+    #[serde(default)]
+    pub spectral: bool,
 }
 
 impl Setting {
@@ -69,6 +78,7 @@ impl Setting {
             cutoff: vdw.cutoff,
             skin: vdw.skin,
             dt_fraction: s.run.dt_fraction,
+            spectral: s.run.step_bound == perinet::scene::StepBound::Spectral,
         }
     }
 }
@@ -118,7 +128,7 @@ fn knobs(quick: bool) -> Vec<Knob> {
             carried: false,
         },
         Knob {
-            name: "dt fraction",
+            name: DT_KNOB,
             values: pick(vec![0.1, 0.2, 0.4, 0.7, 0.95], vec![0.1, 0.2, 0.4, 0.7]),
             default: d.dt_fraction,
             set: |k, v| k.dt_fraction = v,
@@ -167,6 +177,36 @@ pub struct Point {
     /// Relative errors against the knob's reference.
     pub peak_error: f64,
     pub work_error: f64,
+    /// The smallest and largest step of the run (ns).
+    #[serde(default)]
+    pub dt_ns: (f64, f64),
+    /// The run's own checks (energy balance, step bound), as its summary would give them.
+    #[serde(default)]
+    pub checks: Option<Checks>,
+}
+
+/// A run's checks as the page shows them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checks {
+    pub valid: bool,
+    pub failed: Vec<String>,
+    /// Largest |energy residual| over the largest grip work.
+    pub residual_over_grip_work: Option<f64>,
+}
+
+impl Checks {
+    /// "passed", or "**failed**: why".
+    fn cell(c: Option<&Checks>) -> String {
+        match c {
+            None => "not checked".into(),
+            Some(c) if c.valid => "passed".into(),
+            Some(c) => format!("**failed**: {}", c.failed.join("; ")),
+        }
+    }
+
+    fn passed(c: Option<&Checks>) -> bool {
+        c.is_some_and(|c| c.valid)
+    }
 }
 
 /// How a reference value was obtained.
@@ -468,42 +508,77 @@ grip_width = {grip:?}
 [run]
 duration = {duration:?}
 dt_fraction = {:?}
+step_bound = "{}"
 [output]
 vtk = false
 "#,
-        k.spacing, k.horizon, k.floor, k.cutoff, k.skin, k.dt_fraction
+        k.spacing,
+        k.horizon,
+        k.floor,
+        k.cutoff,
+        k.skin,
+        k.dt_fraction,
+        if k.spectral {
+            "spectral"
+        } else {
+            "silling_askari"
+        }
     )
 }
 
-/// One run in memory: (nodes, steps, peak F_x by the engine's definition over 0.1 ns
-/// samples, work at the end, wall seconds).
-fn measure(text: &str, net: Network) -> Result<(usize, u64, f64, f64, f64)> {
+/// One run in memory, as `perinet run` would run it but without its files.
+struct Measured {
+    nodes: usize,
+    steps: u64,
+    /// Peak F_x by the engine's definition over the history rows, and the work at the end.
+    peak: f64,
+    work: f64,
+    wall: f64,
+    checks: Checks,
+    /// The step's range (ns) and the spectral rechecks (none under Silling–Askari).
+    dt: (f64, f64),
+    rechecks: u64,
+}
+
+/// Runs one scene on `net`, sampling a full history row at the scene's history times, and
+/// checks the run on that history as its summary would.
+fn measure(text: &str, net: Network) -> Result<Measured> {
     let ls = LoadedScene::from_str(text, Path::new("<accuracy scene>"))?;
     let started = Instant::now();
     let model = Model::from_network(&ls, net)?;
     let step = perinet::integrate::stable::choose(&ls, &model)?;
-    let steps = step.steps;
     let nodes = model.net.nodes();
     let every = ls.scene.output.history_every;
     let mut sim = Simulation::new(model, step);
-    let (mut t, mut f) = (vec![0.0], vec![sim.cut.normal()[0]]);
-    while sim.state.step < steps {
+    let mut h = perinet::measure::History::new(sim.columns());
+    h.rows.push(sim.sample());
+    // A step that follows the spectral bound changes the count of steps left.
+    while sim.state.step < sim.time_step.steps {
         sim.step().map_err(|e| {
             Error::Other(format!("accuracy run went non-finite at step {}", e.step))
         })?;
-        if sim.state.t >= t.len() as f64 * every - 1e-12 || sim.state.step == steps {
-            t.push(sim.state.t);
-            f.push(sim.cut.normal()[0]);
+        let end = sim.state.step == sim.time_step.steps;
+        if sim.state.t >= h.rows.len() as f64 * every - 1e-12 || end {
+            h.rows.push(sim.sample());
         }
     }
+    let (t, f): (Vec<f64>, Vec<f64>) = h.rows.iter().map(|r| (r.time_ns, r.force_x_pN)).unzip();
     let peak = perinet::measure::peak(&t, &f).0;
-    Ok((
+    let c = perinet::integrate::driver::checks(&ls, &sim, &h);
+    Ok(Measured {
         nodes,
-        steps,
+        steps: sim.state.step,
         peak,
-        sim.work.value,
-        started.elapsed().as_secs_f64(),
-    ))
+        work: sim.work.value,
+        wall: started.elapsed().as_secs_f64(),
+        checks: Checks {
+            valid: c.valid,
+            failed: c.failed,
+            residual_over_grip_work: c.residual_over_grip_work,
+        },
+        dt: sim.watch.map_or((sim.dt, sim.dt), |w| (w.dt_min, w.dt_max)),
+        rechecks: sim.watch.map_or(0, |w| w.rechecks),
+    })
 }
 
 fn median(v: &[f64]) -> f64 {
@@ -589,6 +664,9 @@ pub struct AccuracyData {
     /// (box half-width, cut half-width, fibres per side, duration, grip width).
     pub network: (f64, f64, usize, f64, f64),
     pub knobs: Vec<KnobResult>,
+    /// The spectral step against Silling–Askari's (none in data from before it was swept).
+    #[serde(default)]
+    pub spectral: Option<SpectralSweep>,
     pub two_fibre: TwoFibre,
     pub estimate: Estimate,
     /// What this study would cost on the RVE itself (none in the quick form).
@@ -629,6 +707,133 @@ impl RveCost {
     }
 }
 
+/// One setting run [`REPEATS`] times on `base` resampled at its spacing: the point (errors
+/// not yet known) and the last run's spectral rechecks.
+fn run_setting(
+    k: &Setting,
+    value: f64,
+    base: &Network,
+    duration: f64,
+    grip: f64,
+) -> Result<(Point, u64)> {
+    let text = scene_text(k, duration, grip);
+    let mut walls = Vec::new();
+    let mut last = None;
+    for _ in 0..REPEATS {
+        let m = measure(&text, resampled(base, k.spacing))?;
+        walls.push(m.wall);
+        last = Some(m);
+    }
+    let m = last.expect("REPEATS > 0");
+    Ok((
+        Point {
+            value,
+            nodes: m.nodes,
+            steps: m.steps,
+            peak_force_pN: m.peak,
+            work_zJ: m.work,
+            wall_s: median(&walls),
+            walls_s: walls,
+            peak_error: f64::NAN,
+            work_error: f64::NAN,
+            dt_ns: m.dt,
+            checks: Some(m.checks),
+        },
+        m.rechecks,
+    ))
+}
+
+/// The step from the spectral bound against the conservative Silling–Askari step, on the
+/// same network at the default settings otherwise.
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SpectralSweep {
+    /// The Silling–Askari run at the default settings (dt fraction of that bound); its
+    /// `peak_error` and `work_error` against the converged values.
+    pub silling_askari: Point,
+    /// Steps between the spectral runs' rechecks (`run.step_bound_recheck_every`).
+    pub recheck_every: u64,
+    /// The dt-fraction knob's references: the converged values under the step.
+    pub converged_peak_pN: f64,
+    pub converged_work_zJ: f64,
+    /// One point per fraction of the spectral bound; `peak_error` and `work_error` against
+    /// the Silling–Askari run.
+    pub points: Vec<SpectralPoint>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SpectralPoint {
+    pub point: Point,
+    /// Relative errors against the converged values.
+    pub converged_peak_error: f64,
+    pub converged_work_error: f64,
+    /// Spectral rechecks during the run (every `recheck_every` steps, or earlier when pairs
+    /// change; the estimate that set the first step not counted).
+    pub rechecks: u64,
+}
+
+/// Fractions of the spectral bound swept.
+fn spectral_fractions(quick: bool) -> Vec<f64> {
+    if quick {
+        vec![0.5, 0.9]
+    } else {
+        vec![0.3, 0.5, 0.7, 0.9]
+    }
+}
+
+fn spectral_sweep(
+    quick: bool,
+    base: &Network,
+    done: &[(Setting, Point)],
+    dt_knob: &KnobResult,
+) -> Result<SpectralSweep> {
+    let (_, _, _, duration, grip) = sizes(quick);
+    let d = Setting::studies_default();
+    let rel = |x: f64, r: f64| ((x - r) / r).abs();
+    // Its value as the dt fraction (it was first run under another knob's name).
+    let sa = done
+        .iter()
+        .find(|(k, _)| *k == d)
+        .map(|(_, p)| Point {
+            value: d.dt_fraction,
+            peak_error: rel(p.peak_force_pN, dt_knob.peak_reference),
+            work_error: rel(p.work_zJ, dt_knob.work_reference),
+            ..p.clone()
+        })
+        .expect("every sweep holds the default");
+    let mut points = Vec::new();
+    for f in spectral_fractions(quick) {
+        let k = Setting {
+            dt_fraction: f,
+            spectral: true,
+            ..d
+        };
+        let (mut p, rechecks) = run_setting(&k, f, base, duration, grip)?;
+        p.peak_error = rel(p.peak_force_pN, sa.peak_force_pN);
+        p.work_error = rel(p.work_zJ, sa.work_zJ);
+        points.push(SpectralPoint {
+            converged_peak_error: rel(p.peak_force_pN, dt_knob.peak_reference),
+            converged_work_error: rel(p.work_zJ, dt_knob.work_reference),
+            point: p,
+            rechecks,
+        });
+    }
+    let recheck_every = LoadedScene::from_str(
+        &scene_text(&d, duration, grip),
+        Path::new("<accuracy scene>"),
+    )?
+    .scene
+    .run
+    .step_bound_recheck_every;
+    Ok(SpectralSweep {
+        silling_askari: sa,
+        recheck_every,
+        converged_peak_pN: dt_knob.peak_reference,
+        converged_work_zJ: dt_knob.work_reference,
+        points,
+    })
+}
+
 /// Runs every knob's sweep (each distinct setting [`REPEATS`] times) and measures it.
 pub fn measure_all(quick: bool) -> Result<AccuracyData> {
     let knobs = knobs(quick);
@@ -651,25 +856,7 @@ pub fn measure_all(quick: bool) -> Result<AccuracyData> {
                 points.push(Point { value, ..p.clone() });
                 continue;
             }
-            let text = scene_text(&k, duration, grip);
-            let mut walls = Vec::new();
-            let mut last = (0, 0, 0.0, 0.0);
-            for _ in 0..REPEATS {
-                let (nodes, steps, peak, work, wall) = measure(&text, resampled(&base, k.spacing))?;
-                walls.push(wall);
-                last = (nodes, steps, peak, work);
-            }
-            let p = Point {
-                value,
-                nodes: last.0,
-                steps: last.1,
-                peak_force_pN: last.2,
-                work_zJ: last.3,
-                wall_s: median(&walls),
-                walls_s: walls,
-                peak_error: f64::NAN,
-                work_error: f64::NAN,
-            };
+            let (p, _) = run_setting(&k, value, &base, duration, grip)?;
             done.push((k, p.clone()));
             points.push(p);
         }
@@ -714,7 +901,17 @@ pub fn measure_all(quick: bool) -> Result<AccuracyData> {
         work: carried.iter().map(|k| k.2).sum(),
         knobs: carried,
     };
-    let study_s: f64 = done.iter().flat_map(|(_, p)| &p.walls_s).sum();
+    let dt_knob = results
+        .iter()
+        .find(|k| k.name == DT_KNOB)
+        .expect("the dt fraction is a knob");
+    let spectral = spectral_sweep(quick, &base, &done, dt_knob)?;
+    let study_s: f64 = done
+        .iter()
+        .map(|(_, p)| p)
+        .chain(spectral.points.iter().map(|s| &s.point))
+        .flat_map(|p| &p.walls_s)
+        .sum();
     let rve = match done.iter().find(|(k, _)| *k == Setting::studies_default()) {
         Some((_, p)) if !quick => Some(RveCost::of(p, study_s)?),
         _ => None,
@@ -725,6 +922,7 @@ pub fn measure_all(quick: bool) -> Result<AccuracyData> {
         repeats: REPEATS,
         network: sizes(quick),
         knobs: results,
+        spectral: Some(spectral),
         two_fibre: two_fibre_sweep(quick)?,
         estimate,
         rve,
@@ -734,24 +932,32 @@ pub fn measure_all(quick: bool) -> Result<AccuracyData> {
 /// `accuracy.csv`: every point of every knob.
 fn csv(data: &AccuracyData) -> String {
     let mut csv = String::from(
-        "knob,value,nodes,steps,peak_force_pN,work_zJ,wall_s_median,peak_error,work_error\n",
+        "knob,value,nodes,steps,peak_force_pN,work_zJ,wall_s_median,peak_error,work_error,\
+         checks_passed\n",
     );
-    for k in &data.knobs {
-        for p in &k.points {
-            let _ = writeln!(
-                csv,
-                "{},{:?},{},{},{:?},{:?},{:?},{:?},{:?}",
-                k.name,
-                p.value,
-                p.nodes,
-                p.steps,
-                p.peak_force_pN,
-                p.work_zJ,
-                p.wall_s,
-                p.peak_error,
-                p.work_error
-            );
-        }
+    let spectral = data.spectral.iter().flat_map(|s| &s.points);
+    let rows = data
+        .knobs
+        .iter()
+        .flat_map(|k| k.points.iter().map(|p| (k.name.as_str(), p)))
+        .chain(spectral.map(|q| (SPECTRAL_KNOB, &q.point)));
+    for (name, p) in rows {
+        let _ = writeln!(
+            csv,
+            "{},{:?},{},{},{:?},{:?},{:?},{:?},{:?},{}",
+            name,
+            p.value,
+            p.nodes,
+            p.steps,
+            p.peak_force_pN,
+            p.work_zJ,
+            p.wall_s,
+            p.peak_error,
+            p.work_error,
+            p.checks
+                .as_ref()
+                .map_or("", |c| if c.valid { "true" } else { "false" })
+        );
     }
     csv
 }
@@ -782,6 +988,27 @@ fn pareto(data: &AccuracyData) -> (Figure, Vec<String>) {
             fig.series.push(Series {
                 mark: Mark::LinePoints,
                 ..Series::points(k.name.clone(), pts, c)
+            });
+        }
+    }
+    if let Some(sp) = &data.spectral {
+        let mut pts = Vec::new();
+        for q in &sp.points {
+            let e = q.converged_peak_error.max(q.converged_work_error);
+            if e > 0.0 {
+                pts.push((q.point.wall_s, e));
+            } else {
+                left_out.push(format!("{SPECTRAL_KNOB} = {}", q.point.value));
+            }
+        }
+        if !pts.is_empty() {
+            fig.series.push(Series {
+                mark: Mark::LinePoints,
+                ..Series::points(
+                    format!("{SPECTRAL_KNOB} (vs converged)"),
+                    pts,
+                    data.knobs.len(),
+                )
             });
         }
     }
@@ -906,6 +1133,7 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
                         p.walls_s.iter().copied().fold(f64::NEG_INFINITY, f64::max)
                     ),
                     format!("{:.2}", p.wall_s / t_ref),
+                    Checks::cell(p.checks.as_ref()),
                 ]
             })
             .collect();
@@ -920,13 +1148,16 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
                 "work error",
                 "wall (s), median (range)",
                 "time / default",
+                "run checks",
             ],
             &rows,
         ));
         s.push('\n');
+        failed_note(&mut s, &k.points);
         let ok = k
             .points
             .iter()
+            .filter(|p| Checks::passed(p.checks.as_ref()))
             .filter(|p| p.peak_error <= RECOMMEND_WITHIN && p.work_error <= RECOMMEND_WITHIN)
             .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
         recommend.push(match ok {
@@ -937,11 +1168,15 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
                 p.wall_s / t_ref
             ),
             None => format!(
-                "- **{}**: no setting swept is within {} of the reference on both",
+                "- **{}**: no setting swept passes its checks within {} of the reference on \
+                 both",
                 k.name,
                 pct(RECOMMEND_WITHIN)
             ),
         });
+    }
+    if let Some(sp) = &data.spectral {
+        recommend.push(spectral_section(&mut s, sp));
     }
     let tf = &data.two_fibre;
     let _ = writeln!(
@@ -973,8 +1208,9 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
     ));
     let _ = writeln!(
         s,
-        "\n## Recommended settings\n\nThe cheapest setting of each knob within {} of its \
-         reference on both peak force and work (a rule, not a choice by hand):\n",
+        "\n## Recommended settings\n\nThe cheapest setting of each knob whose run passes its \
+         checks within {} of its reference on both peak force and work (a rule, not a choice \
+         by hand):\n",
         pct(RECOMMEND_WITHIN)
     );
     for r in recommend {
@@ -1021,14 +1257,151 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
     (s, finding)
 }
 
+/// A sentence under a table naming the runs that failed their checks, when any did.
+fn failed_note(s: &mut String, points: &[Point]) {
+    let failed: Vec<String> = points
+        .iter()
+        .filter(|p| p.checks.as_ref().is_some_and(|c| !c.valid))
+        .map(|p| format!("{:.4}", p.value))
+        .collect();
+    if !failed.is_empty() {
+        let _ = writeln!(
+            s,
+            "**{} of {} settings failed their run checks** ({}): their numbers are shown, and \
+             no recommendation rests on them.\n",
+            failed.len(),
+            points.len(),
+            list(&failed)
+        );
+    }
+}
+
+/// The spectral step's section of the page; returns its line of the recommendations.
+fn spectral_section(s: &mut String, sp: &SpectralSweep) -> String {
+    let sa = &sp.silling_askari;
+    let _ = writeln!(
+        s,
+        "## Step bound: spectral against Silling–Askari\n\nThe step from the spectral bound \
+         (`run.step_bound = \"spectral\"`: 2/ω_max of M⁻¹K⁺ by Lanczos, rechecked every {} \
+         steps and early when pairs change, the step following the dt fraction of it; \
+         docs/physics.md, Time integration) at each fraction below, against the default \
+         Silling–Askari step (dt fraction {}, step {} ns, {} steps, peak F_x {:.1} pN, work {} \
+         zJ, {:.2} s). Errors against that run, and against the dt fraction knob's reference \
+         (the converged value under the step: peak {:.1} pN, work {} zJ).\n",
+        sp.recheck_every,
+        sa.value,
+        sci(sa.dt_ns.0),
+        sa.steps,
+        sa.peak_force_pN,
+        sci(sa.work_zJ),
+        sa.wall_s,
+        sp.converged_peak_pN,
+        sci(sp.converged_work_zJ),
+    );
+    let rows: Vec<Vec<String>> = sp
+        .points
+        .iter()
+        .map(|q| {
+            let p = &q.point;
+            vec![
+                format!("{:.2}", p.value),
+                p.steps.to_string(),
+                format!("{}–{}", sci(p.dt_ns.0), sci(p.dt_ns.1)),
+                q.rechecks.to_string(),
+                format!("{:.1}", p.peak_force_pN),
+                sci(p.work_zJ),
+                format!("{:.2e}", p.peak_error),
+                format!("{:.2e}", p.work_error),
+                format!("{:.2e}", q.converged_peak_error),
+                format!("{:.2e}", q.converged_work_error),
+                format!(
+                    "{:.2} ({:.2}–{:.2})",
+                    p.wall_s,
+                    p.walls_s.iter().copied().fold(f64::INFINITY, f64::min),
+                    p.walls_s.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                ),
+                format!("{:.2}", p.wall_s / sa.wall_s),
+                Checks::cell(p.checks.as_ref()),
+            ]
+        })
+        .collect();
+    s.push_str(&table(
+        &[
+            "fraction of the spectral bound",
+            "steps",
+            "step (ns), smallest–largest",
+            "rechecks",
+            "peak F_x (pN)",
+            "work (zJ)",
+            "peak error vs Silling–Askari",
+            "work error vs Silling–Askari",
+            "peak error vs converged",
+            "work error vs converged",
+            "wall (s), median (range)",
+            "time / Silling–Askari",
+            "run checks",
+        ],
+        &rows,
+    ));
+    s.push('\n');
+    let points: Vec<Point> = sp.points.iter().map(|q| q.point.clone()).collect();
+    failed_note(s, &points);
+    let ok = sp
+        .points
+        .iter()
+        .filter(|q| Checks::passed(q.point.checks.as_ref()))
+        .filter(|q| {
+            q.converged_peak_error <= RECOMMEND_WITHIN && q.converged_work_error <= RECOMMEND_WITHIN
+        })
+        .min_by(|a, b| a.point.wall_s.total_cmp(&b.point.wall_s));
+    let _ = writeln!(
+        s,
+        "The Silling–Askari default is itself off the converged values by {:.2e} (peak) and \
+         {:.2e} (work).\n",
+        sa.peak_error, sa.work_error
+    );
+    match ok {
+        Some(q) => format!(
+            "- **spectral step bound**: fraction {:.2} of it ({:.2}× the Silling–Askari \
+             default's time, {} against {} steps)",
+            q.point.value,
+            q.point.wall_s / sa.wall_s,
+            q.point.steps,
+            sa.steps
+        ),
+        None => format!(
+            "- **spectral step bound**: no fraction swept passes its checks within {} of the \
+             converged values on both",
+            pct(RECOMMEND_WITHIN)
+        ),
+    }
+}
+
 /// The study as `perinet-study accuracy`: measures, plots, writes the CSV, the estimate and
 /// the page.
 pub fn report(ctx: &mut Ctx) -> Result<Report> {
-    let data = measure_all(ctx.quick)?;
+    // In memory, not through the runner: each run on the runner's threads all the same.
+    let quick = ctx.quick;
+    let data = perinet::integrate::with_threads(ctx.runner.threads, || measure_all(quick))??;
     for k in &data.knobs {
         ctx.runs += k.points.len() * data.repeats;
         ctx.run_wall_s += k.points.iter().flat_map(|p| &p.walls_s).sum::<f64>();
     }
+    for q in data.spectral.iter().flat_map(|s| &s.points) {
+        ctx.runs += data.repeats;
+        ctx.run_wall_s += q.point.walls_s.iter().sum::<f64>();
+    }
+    // Every repeat of a setting is the same run (the same bits), so checks alike.
+    let points = data.knobs.iter().flat_map(|k| &k.points);
+    let spectral = data
+        .spectral
+        .iter()
+        .flat_map(|s| s.points.iter().map(|q| &q.point));
+    ctx.invalid += points
+        .chain(spectral)
+        .filter(|p| p.checks.as_ref().is_some_and(|c| !c.valid))
+        .count()
+        * data.repeats;
     atomic::write(&ctx.dir.join("accuracy.csv"), csv(&data).as_bytes())?;
     let est = serde_json::to_string_pretty(&data.estimate).expect("serialises");
     atomic::write(&ctx.dir.join(ESTIMATE_FILE), est.as_bytes())?;

@@ -63,6 +63,63 @@ fn quick_accuracy_study() {
             }
         }
     }
+    // Every run is checked as its summary would check it, and no recommendation rests on a
+    // failed one.
+    let page = std::fs::read_to_string(dir.path().join("README.md")).unwrap();
+    let all = data.knobs.iter().flat_map(|k| &k.points);
+    let sp = data.spectral.as_ref().expect("the spectral sweep ran");
+    for p in all.chain(sp.points.iter().map(|q| &q.point)) {
+        let c = p.checks.as_ref().expect("checked");
+        assert_eq!(c.valid, c.failed.is_empty(), "{p:?}");
+        assert!(c.residual_over_grip_work.is_some_and(|r| r.is_finite()));
+    }
+    // The spectral sweep: against the Silling–Askari run at the default settings, whose
+    // step is the dt fraction of a bound the spectral one is never below at the start (the
+    // Gershgorin bound of the same matrix, with contact at every bond). Each run's largest
+    // step is at least its first (the Silling–Askari step only falls from its first).
+    let d = accuracy::Setting::studies_default();
+    assert!(!d.spectral);
+    let sa = &sp.silling_askari;
+    assert_eq!(sa.value, d.dt_fraction);
+    let default_point = data.knobs[0]
+        .points
+        .iter()
+        .find(|p| p.value == data.knobs[0].default)
+        .unwrap();
+    assert_eq!(sa.peak_force_pN, default_point.peak_force_pN);
+    let dt_knob = data.knobs.iter().find(|k| k.name == "dt fraction").unwrap();
+    let want = ((sa.work_zJ - dt_knob.work_reference) / dt_knob.work_reference).abs();
+    assert_eq!(
+        sa.work_error, want,
+        "the default against the converged work"
+    );
+    assert!(sp.points.len() >= 2);
+    for q in &sp.points {
+        let p = &q.point;
+        assert!(q.rechecks >= p.steps / sp.recheck_every, "{q:?}");
+        assert!(
+            p.dt_ns.1 >= sa.dt_ns.1 * p.value / sa.value * (1.0 - 1e-12),
+            "{q:?} against {sa:?}"
+        );
+        let want = ((p.peak_force_pN - sa.peak_force_pN) / sa.peak_force_pN).abs();
+        assert_eq!(p.peak_error, want);
+        assert!(q.converged_peak_error.is_finite() && q.converged_work_error.is_finite());
+    }
+    assert!(page.contains("## Step bound: spectral against Silling–Askari"));
+    let recommended = page
+        .lines()
+        .find(|l| l.starts_with("- **spectral step bound**"))
+        .expect("a recommendation line");
+    for q in sp
+        .points
+        .iter()
+        .filter(|q| !q.point.checks.as_ref().unwrap().valid)
+    {
+        assert!(
+            !recommended.contains(&format!("fraction {:.2} ", q.point.value)),
+            "a failed run recommended: {recommended}"
+        );
+    }
     // The estimate is the sum over the carried knobs, read back as the studies read it.
     let e = Estimate::read(dir.path()).expect("default_error.json");
     let sum: f64 = e.knobs.iter().map(|k| k.1).sum();
@@ -74,7 +131,6 @@ fn quick_accuracy_study() {
     // Node spacing dominates the default's error.
     let largest = e.knobs.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
     assert!(largest.0.starts_with("spacing"), "{largest:?}");
-    let page = std::fs::read_to_string(dir.path().join("README.md")).unwrap();
     assert!(page.contains("## Verlet skin (nm)") && page.contains("Recommended settings"));
     assert!(page.contains(&format!(
         "off its converged value by {}",
