@@ -11,12 +11,18 @@
 //! over the knobs they carry, are the estimate ([`Estimate`]) that every study table shows as
 //! an interval.
 //!
+//! The spectral step bound is swept apart ([`SpectralSweep`]): fractions of it against the
+//! default Silling–Askari step, with errors against that run and against the dt knob's
+//! converged reference. Every run is checked on its history as `perinet run` checks it
+//! (energy balance, step bound); a run that fails is shown as failed, in the tables and the
+//! figure, and no recommendation rests on it.
+//!
 //! To compare node spacings on the same geometry, the network is generated once at the finest
 //! spacing and every coarser network resamples the same fibre polylines along their
 //! arclength; regenerating at each Δ would give a different random network each time.
 
 use crate::framework::{Ctx, Report};
-use crate::plot::{save, Figure, Mark, Series};
+use crate::plot::{save, Figure, Series};
 use crate::scenes;
 use crate::text::{list, pct, sci, table};
 use nalgebra::Vector3;
@@ -963,7 +969,9 @@ fn csv(data: &AccuracyData) -> String {
 }
 
 /// The log-log figure: error against median wall time per knob, without points of zero
-/// error (a reference, or a knob that changes nothing); returns what it left out.
+/// error (a reference, or a knob that changes nothing); returns what it left out. The points
+/// of runs that failed their checks are a knob's second series, marked invalid (crosses,
+/// dashed).
 fn pareto(data: &AccuracyData) -> (Figure, Vec<String>) {
     let mut fig = Figure {
         title: "Accuracy versus cost: the worse of peak-force and work error".into(),
@@ -974,42 +982,41 @@ fn pareto(data: &AccuracyData) -> (Figure, Vec<String>) {
         ..Default::default()
     };
     let mut left_out = Vec::new();
-    for (c, k) in data.knobs.iter().enumerate() {
-        let mut pts = Vec::new();
-        for p in &k.points {
-            let e = p.peak_error.max(p.work_error);
-            if e > 0.0 {
-                pts.push((p.wall_s, e));
-            } else {
-                left_out.push(format!("{} = {}", k.name, p.value));
-            }
-        }
-        if !pts.is_empty() {
-            fig.series.push(Series {
-                mark: Mark::LinePoints,
-                ..Series::points(k.name.clone(), pts, c)
-            });
-        }
-    }
+    // (name, [(point, its error)]) of each knob, the spectral sweep's against the converged
+    // values.
+    let mut sweeps: Vec<(String, Vec<(&Point, f64)>)> = data
+        .knobs
+        .iter()
+        .map(|k| {
+            let pts = k.points.iter().map(|p| (p, p.peak_error.max(p.work_error)));
+            (k.name.clone(), pts.collect())
+        })
+        .collect();
     if let Some(sp) = &data.spectral {
-        let mut pts = Vec::new();
-        for q in &sp.points {
+        let pts = sp.points.iter().map(|q| {
             let e = q.converged_peak_error.max(q.converged_work_error);
-            if e > 0.0 {
-                pts.push((q.point.wall_s, e));
+            (&q.point, e)
+        });
+        sweeps.push((format!("{SPECTRAL_KNOB} (vs converged)"), pts.collect()));
+    }
+    for (c, (name, points)) in sweeps.into_iter().enumerate() {
+        let (mut good, mut failed) = (Vec::new(), Vec::new());
+        for (p, e) in points {
+            let failed_checks = p.checks.as_ref().is_some_and(|c| !c.valid);
+            if e > 0.0 && failed_checks {
+                failed.push((p.wall_s, e));
+            } else if e > 0.0 {
+                good.push((p.wall_s, e));
             } else {
-                left_out.push(format!("{SPECTRAL_KNOB} = {}", q.point.value));
+                left_out.push(format!("{name} = {}", p.value));
             }
         }
-        if !pts.is_empty() {
-            fig.series.push(Series {
-                mark: Mark::LinePoints,
-                ..Series::points(
-                    format!("{SPECTRAL_KNOB} (vs converged)"),
-                    pts,
-                    data.knobs.len(),
-                )
-            });
+        if !good.is_empty() {
+            fig.series.push(Series::points(name.clone(), good, c));
+        }
+        if !failed.is_empty() {
+            fig.series
+                .push(Series::points(name, failed, c).invalid_if(true));
         }
     }
     // The legend takes the corner (upper right or lower left) that holds fewer points, in log
@@ -1081,8 +1088,9 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
         let _ = writeln!(
             s,
             "![error against time]({fig})\n\n*Log-log; each knob's points joined in sweep \
-             order. Left out (zero error: a reference, or a knob that changes no number): \
-             {}.*\n",
+             order; the runs that failed their checks are crosses on a dashed line, labelled \
+             \"invalid run\". Left out (zero error: a reference, or a knob that changes no \
+             number): {}.*\n",
             if left_out.is_empty() {
                 "none".to_string()
             } else {
