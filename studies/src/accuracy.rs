@@ -200,18 +200,35 @@ pub struct Checks {
     pub residual_over_grip_work: Option<f64>,
 }
 
-impl Checks {
-    /// "passed", or "**failed**: why".
-    fn cell(c: Option<&Checks>) -> String {
-        match c {
+impl Point {
+    /// The run's checks as a table cell: "passed", or "**failed**: why".
+    fn checks_cell(&self) -> String {
+        match &self.checks {
             None => "not checked".into(),
             Some(c) if c.valid => "passed".into(),
             Some(c) => format!("**failed**: {}", c.failed.join("; ")),
         }
     }
 
-    fn passed(c: Option<&Checks>) -> bool {
-        c.is_some_and(|c| c.valid)
+    /// Checked and passed.
+    fn passed(&self) -> bool {
+        self.checks.as_ref().is_some_and(|c| c.valid)
+    }
+
+    /// Checked and failed (a point from before runs were checked is neither).
+    fn failed(&self) -> bool {
+        self.checks.as_ref().is_some_and(|c| !c.valid)
+    }
+
+    /// The median wall time with the range of the runs, e.g. "0.56 (0.55–0.58)".
+    fn wall_cell(&self) -> String {
+        let w = self.walls_s.iter().copied();
+        format!(
+            "{:.2} ({:.2}–{:.2})",
+            self.wall_s,
+            w.clone().fold(f64::INFINITY, f64::min),
+            w.fold(f64::NEG_INFINITY, f64::max)
+        )
     }
 }
 
@@ -1002,8 +1019,7 @@ fn pareto(data: &AccuracyData) -> (Figure, Vec<String>) {
     for (c, (name, points)) in sweeps.into_iter().enumerate() {
         let (mut good, mut failed) = (Vec::new(), Vec::new());
         for (p, e) in points {
-            let failed_checks = p.checks.as_ref().is_some_and(|c| !c.valid);
-            if e > 0.0 && failed_checks {
+            if e > 0.0 && p.failed() {
                 failed.push((p.wall_s, e));
             } else if e > 0.0 {
                 good.push((p.wall_s, e));
@@ -1134,14 +1150,9 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
                     sci(p.work_zJ),
                     format!("{:.2e}", p.peak_error),
                     format!("{:.2e}", p.work_error),
-                    format!(
-                        "{:.2} ({:.2}–{:.2})",
-                        p.wall_s,
-                        p.walls_s.iter().copied().fold(f64::INFINITY, f64::min),
-                        p.walls_s.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-                    ),
+                    p.wall_cell(),
                     format!("{:.2}", p.wall_s / t_ref),
-                    Checks::cell(p.checks.as_ref()),
+                    p.checks_cell(),
                 ]
             })
             .collect();
@@ -1161,11 +1172,11 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
             &rows,
         ));
         s.push('\n');
-        failed_note(&mut s, &k.points);
+        failed_note(&mut s, &k.points.iter().collect::<Vec<_>>());
         let ok = k
             .points
             .iter()
-            .filter(|p| Checks::passed(p.checks.as_ref()))
+            .filter(|p| p.passed())
             .filter(|p| p.peak_error <= RECOMMEND_WITHIN && p.work_error <= RECOMMEND_WITHIN)
             .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
         recommend.push(match ok {
@@ -1266,10 +1277,10 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
 }
 
 /// A sentence under a table naming the runs that failed their checks, when any did.
-fn failed_note(s: &mut String, points: &[Point]) {
+fn failed_note(s: &mut String, points: &[&Point]) {
     let failed: Vec<String> = points
         .iter()
-        .filter(|p| p.checks.as_ref().is_some_and(|c| !c.valid))
+        .filter(|p| p.failed())
         .map(|p| format!("{:.4}", p.value))
         .collect();
     if !failed.is_empty() {
@@ -1322,14 +1333,9 @@ fn spectral_section(s: &mut String, sp: &SpectralSweep) -> String {
                 format!("{:.2e}", p.work_error),
                 format!("{:.2e}", q.converged_peak_error),
                 format!("{:.2e}", q.converged_work_error),
-                format!(
-                    "{:.2} ({:.2}–{:.2})",
-                    p.wall_s,
-                    p.walls_s.iter().copied().fold(f64::INFINITY, f64::min),
-                    p.walls_s.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-                ),
+                p.wall_cell(),
                 format!("{:.2}", p.wall_s / sa.wall_s),
-                Checks::cell(p.checks.as_ref()),
+                p.checks_cell(),
             ]
         })
         .collect();
@@ -1352,12 +1358,11 @@ fn spectral_section(s: &mut String, sp: &SpectralSweep) -> String {
         &rows,
     ));
     s.push('\n');
-    let points: Vec<Point> = sp.points.iter().map(|q| q.point.clone()).collect();
-    failed_note(s, &points);
+    failed_note(s, &sp.points.iter().map(|q| &q.point).collect::<Vec<_>>());
     let ok = sp
         .points
         .iter()
-        .filter(|q| Checks::passed(q.point.checks.as_ref()))
+        .filter(|q| q.point.passed())
         .filter(|q| {
             q.converged_peak_error <= RECOMMEND_WITHIN && q.converged_work_error <= RECOMMEND_WITHIN
         })
@@ -1405,11 +1410,7 @@ pub fn report(ctx: &mut Ctx) -> Result<Report> {
         .spectral
         .iter()
         .flat_map(|s| s.points.iter().map(|q| &q.point));
-    ctx.invalid += points
-        .chain(spectral)
-        .filter(|p| p.checks.as_ref().is_some_and(|c| !c.valid))
-        .count()
-        * data.repeats;
+    ctx.invalid += points.chain(spectral).filter(|p| p.failed()).count() * data.repeats;
     atomic::write(&ctx.dir.join("accuracy.csv"), csv(&data).as_bytes())?;
     let est = serde_json::to_string_pretty(&data.estimate).expect("serialises");
     atomic::write(&ctx.dir.join(ESTIMATE_FILE), est.as_bytes())?;
