@@ -475,14 +475,14 @@ impl Vdw {
         }
         let (xl, rule) = (&self.crosslinked, self.rule);
         let cells = CellList::for_search(x, fibre, reach);
-        let rows = crate::neighbours::cells::rows_within(&cells, |i, j| keep(xl, rule, tags, i, j));
+        let pairs = crate::neighbours::cells::pairs_of(&cells, |i, j| keep(xl, rule, tags, i, j));
         self.cells = Some(cells);
-        self.split(rows);
+        self.store(x.len(), &pairs);
         self.x_build.clear();
         self.x_build.extend_from_slice(x);
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
-        self.find_cross();
+        self.cross_from(pairs.iter().flatten().copied());
         self.rebuilds += 1;
     }
 
@@ -654,24 +654,42 @@ impl Vdw {
         row.sort_unstable_by_key(|e| e.0);
     }
 
-    /// The pairs across the cut planes after a full build: node by node (i increasing), each
-    /// row in its order.
-    fn find_cross(&mut self) {
-        self.cross = [0, 1].map(|plane| {
-            let mut c = Vec::new();
-            for i in (0..self.side.len()).filter(|&i| self.side[i][plane]) {
-                self.push_cross(i, plane, &mut c);
-            }
-            c
-        });
-    }
-
-    fn push_cross(&self, i: usize, plane: usize, c: &mut Vec<(u32, u32, u32)>) {
-        for (j, tag) in self.row(i) {
-            if !self.side[j][plane] {
-                c.push((i as u32, j as u32, tag));
+    /// The pairs across the cut planes, from the list's pairs (each once, either way round):
+    /// per plane, (i on the negative side, j on the positive side, tag) in the rows' order
+    /// (i increasing; within a row the untagged pairs, then the tagged, each in increasing j).
+    fn cross_from(&mut self, pairs: impl Iterator<Item = (u32, u32, u32)>) {
+        let mut cross = [Vec::new(), Vec::new()];
+        for (i, j, t) in pairs {
+            let (si, sj) = (self.side[i as usize], self.side[j as usize]);
+            for (plane, c) in cross.iter_mut().enumerate() {
+                if si[plane] != sj[plane] {
+                    c.push(if si[plane] { (i, j, t) } else { (j, i, t) });
+                }
             }
         }
+        for c in &mut cross {
+            c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
+        }
+        self.cross = cross;
+    }
+
+    /// [`Self::cross_from`] the rows (after a restore).
+    fn find_cross(&mut self) {
+        let pairs: Vec<(u32, u32, u32)> = (0..self.plain.rows())
+            .flat_map(|i| {
+                self.row(i)
+                    .filter(move |&(j, _)| j > i)
+                    .map(move |(j, t)| (i as u32, j as u32, t))
+            })
+            .collect();
+        self.cross_from(pairs.into_iter());
+    }
+
+    /// Node i's pairs across cut plane `plane` (i on its negative side), in its row's order.
+    fn cross_of(&self, i: usize, plane: usize) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
+        self.row(i)
+            .filter(move |&(j, _)| !self.side[j][plane])
+            .map(move |(j, tag)| (i as u32, j as u32, tag))
     }
 
     /// The pairs across the cut planes after the rows of `changed` (increasing) were
@@ -689,26 +707,38 @@ impl Vdw {
                 while e < old.len() && old[e].0 == i {
                     e += 1;
                 }
-                self.push_cross(i as usize, plane, &mut c);
+                c.extend(self.cross_of(i as usize, plane));
             }
             c.extend_from_slice(&old[e..]);
             self.cross[plane] = c;
         }
     }
 
-    /// Stores a freshly built list, the tagged entries apart.
-    fn split(&mut self, rows: crate::neighbours::cells::Rows) {
-        let n = rows.off.len().saturating_sub(1);
-        self.plain.clear(n, rows.nbr.len());
-        self.tagged.clear(n, 0);
-        for i in 0..n {
-            let e = rows.off[i] as usize..rows.off[i + 1] as usize;
-            let row = || rows.nbr[e.clone()].iter().zip(&rows.tag[e.clone()]);
-            self.plain
-                .push_row(row().filter(|e| *e.1 == UNTAGGED).map(|e| *e.0));
-            self.tagged
-                .push_row(row().filter(|e| *e.1 != UNTAGGED).map(|(&j, &t)| (j, t)));
+    /// Stores a freshly built list from its pairs (each once): every pair in the rows of both
+    /// its nodes, the tagged ones apart, each row increasing.
+    fn store(&mut self, n: usize, pairs: &[Vec<(u32, u32, u32)>]) {
+        let (mut plain, mut tagged) = (vec![0u32; n], vec![0u32; n]);
+        for &(i, j, t) in pairs.iter().flatten() {
+            let lens = if t == UNTAGGED {
+                &mut plain
+            } else {
+                &mut tagged
+            };
+            lens[i as usize] += 1;
+            lens[j as usize] += 1;
         }
+        self.plain.lay_out(&plain);
+        self.tagged.lay_out(&tagged);
+        self.plain.fill_pairs(
+            pairs,
+            |&(i, j, t)| (t == UNTAGGED).then_some([(i, j), (j, i)]),
+            |&j| j,
+        );
+        self.tagged.fill_pairs(
+            pairs,
+            |&(i, j, t)| (t != UNTAGGED).then_some([(i, (j, t)), (j, (i, t))]),
+            |e| e.0,
+        );
     }
 
     /// Whether a listed pair with this tag acts.
@@ -1274,6 +1304,12 @@ mod tests {
                 x[i] += vel[i] * turn;
             }
             v.maintain(&x, &net.fibre, &topo, false);
+            // The pairs across the cut planes, kept through builds and row searches, are
+            // those of the rows as they stand.
+            let kept = v.cross.clone();
+            v.find_cross();
+            assert_eq!(v.cross, kept, "step {step}: pairs across the cut planes");
+            assert!(kept.iter().all(|c| !c.is_empty()));
             let listed = v.pairs();
             let (mut row, mut back) = (Vec::new(), Vec::new());
             for i in 0..n {

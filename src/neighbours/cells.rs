@@ -235,48 +235,61 @@ impl CellList {
     /// coordinates `c` (with n the search radius in cells, a superset of the nodes within the
     /// radius of any point of that cell), row of cells by row.
     #[inline]
-    fn around_cell(&self, c: [u64; 3], n: u64, mut visit: impl FnMut(std::ops::Range<usize>)) {
-        let range = |k: usize| c[k].saturating_sub(n)..=(c[k] + n).min(self.top[k]);
-        let x_lo = c[0].saturating_sub(n);
-        match &self.runs {
-            Runs::Dense { nx, ny, first } => {
-                let x_hi = (c[0] + n).min(self.top[0]);
-                if x_lo > x_hi {
-                    return;
-                }
-                for z in range(2) {
-                    for y in range(1) {
-                        let base = (z * ny + y) * nx;
-                        let (a, b) = (
-                            first[(base + x_lo) as usize],
-                            first[(base + x_hi + 1) as usize],
-                        );
-                        if a < b {
-                            visit(a as usize..b as usize);
-                        }
-                    }
-                }
-            }
-            Runs::Sparse(rows) => {
-                let x_hi = c[0] + n;
-                for z in range(2) {
-                    for y in range(1) {
-                        let Some((a, b)) = rows.get(y, z) else {
-                            continue;
-                        };
-                        // The row's cells are in increasing x: those from x_lo to x_hi are
-                        // one run of cells, and so one contiguous run of nodes.
-                        let cells = &self.keys[a as usize..b as usize];
-                        let first = a as usize + cells.partition_point(|&k| k & MAX_COORD < x_lo);
-                        let last = a as usize + cells.partition_point(|&k| k & MAX_COORD <= x_hi);
-                        let (s, e) = (self.start[first] as usize, self.start[last] as usize);
-                        if s < e {
-                            visit(s..e);
-                        }
-                    }
+    fn around_cell(&self, c: [u64; 3], n: u64, visit: impl FnMut(std::ops::Range<usize>)) {
+        self.cells_from(c, n, false, visit)
+    }
+
+    /// As [`Self::around_cell`], or with `forward` only the cells from cell `c` on in key
+    /// order (the rows of cells after c's row, and c's own row from c on): the half of the
+    /// block in which each pair of cells is seen from one of its two cells only.
+    #[inline]
+    fn cells_from(
+        &self,
+        c: [u64; 3],
+        n: u64,
+        forward: bool,
+        mut visit: impl FnMut(std::ops::Range<usize>),
+    ) {
+        let lo = |k: usize| c[k].saturating_sub(n);
+        let hi = |k: usize| (c[k] + n).min(self.top[k]);
+        let z_lo = if forward { c[2] } else { lo(2) };
+        for z in z_lo..=hi(2) {
+            let y_lo = if forward && z == c[2] { c[1] } else { lo(1) };
+            for y in y_lo..=hi(1) {
+                let own_row = forward && z == c[2] && y == c[1];
+                let x_lo = if own_row { c[0] } else { lo(0) };
+                if let Some(run) = self.row_run(y, z, x_lo, c[0] + n) {
+                    visit(run);
                 }
             }
         }
+    }
+
+    /// The nodes (positions in the sorted order) of the cells x_lo..=x_hi of the row of cells
+    /// (y, z): one contiguous run, as the row's cells are in increasing x.
+    #[inline]
+    fn row_run(&self, y: u64, z: u64, x_lo: u64, x_hi: u64) -> Option<std::ops::Range<usize>> {
+        let (s, e) = match &self.runs {
+            Runs::Dense { nx, ny, first } => {
+                let x_hi = x_hi.min(self.top[0]);
+                if x_lo > x_hi {
+                    return None;
+                }
+                let base = (z * ny + y) * nx;
+                (
+                    first[(base + x_lo) as usize],
+                    first[(base + x_hi + 1) as usize],
+                )
+            }
+            Runs::Sparse(rows) => {
+                let (a, b) = rows.get(y, z)?;
+                let cells = &self.keys[a as usize..b as usize];
+                let first = a as usize + cells.partition_point(|&k| k & MAX_COORD < x_lo);
+                let last = a as usize + cells.partition_point(|&k| k & MAX_COORD <= x_hi);
+                (self.start[first], self.start[last])
+            }
+        };
+        (s < e).then_some(s as usize..e as usize)
     }
 }
 
@@ -309,17 +322,8 @@ fn row_index(keys: &[u64], ny: u64, nz: u64, nodes: usize) -> RowIndex {
     }
 }
 
-/// A Verlet list in CSR form: node i's entries are `nbr[off[i]..off[i+1]]` (increasing), each
-/// with its `tag`.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Rows {
-    pub off: Vec<u32>,
-    pub nbr: Vec<u32>,
-    pub tag: Vec<u32>,
-}
-
 /// Nodes per task of the parallel search (about: a task takes whole cells): each task fills
-/// its own buffers, placed in node order afterwards.
+/// its own buffer of pairs.
 const CHUNK: usize = 512;
 
 /// Cells per search radius. With cells half the radius wide a search visits 5 × 5 cells per
@@ -327,67 +331,70 @@ const CHUNK: usize = 512;
 /// (3 × 3): about half the candidates to test.
 const SPLIT: usize = 2;
 
-/// The rows of the nodes of one task's cells, in the cells' order: (node, row length) and
-/// the rows' entries (neighbour, tag) one after another.
-type Part = (Vec<(u32, u32)>, Vec<(u32, u32)>);
-
-/// The rows of the nodes in cells `cells` (indices into `keys`). The nodes of one cell share
-/// its block of candidate cells, found once. Each row is the nodes j of other fibres within
-/// `reach` of node i, with the tag `keep(i, j)` gives them (None drops the pair), in
-/// increasing j: the summation order, and so every bit of the forces, is then independent of
-/// the cell grid (and so of the skin that sizes it) and of the threads.
-fn search_cells(
+/// The pairs (i, j, tag) of nodes of different fibres within the radius (`r2` its square)
+/// with a node i in cells `cells` (indices into `keys`) and j after i in the sorted order, so
+/// each pair is tested once: j lies in i's cell after it or in the cells after i's cell of
+/// its block ([`CellList::cells_from`]). The nodes of one cell share those cells, found
+/// once. `keep(i, j)` gives the tag (None drops the pair).
+fn half_pairs(
     list: &CellList,
     cells: std::ops::Range<usize>,
     r2: f64,
     keep: &impl Fn(usize, u32) -> Option<u32>,
-) -> Part {
-    let (mut heads, mut entries) = (Vec::new(), Vec::new());
+) -> Vec<(u32, u32, u32)> {
+    let mut pairs = Vec::new();
     let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
     for c in cells {
         let k = list.keys[c];
         runs.clear();
-        list.around_cell(
+        list.cells_from(
             [k & MAX_COORD, (k >> BITS) & MAX_COORD, k >> (2 * BITS)],
             list.reach,
+            true,
             |r| runs.push(r),
         );
         for a in list.start[c] as usize..list.start[c + 1] as usize {
             let (i, xi, fi) = (list.order[a], list.pos[a], list.label[a]);
-            let from = entries.len();
             for run in &runs {
+                // The own cell's run starts at or before a: only the nodes after it.
+                let run = run.start.max(a + 1)..run.end;
+                if run.is_empty() {
+                    continue;
+                }
                 let (pos, label) = (&list.pos[run.clone()], &list.label[run.clone()]);
-                for ((p, &f), &j) in pos.iter().zip(label).zip(&list.order[run.clone()]) {
+                for ((p, &f), &j) in pos.iter().zip(label).zip(&list.order[run]) {
                     if f != fi && (p - xi).norm_squared() <= r2 {
                         if let Some(t) = keep(i as usize, j) {
-                            entries.push((j, t));
+                            pairs.push((i, j, t));
                         }
                     }
                 }
             }
-            entries[from..].sort_unstable_by_key(|e| e.0);
-            heads.push((i, (entries.len() - from) as u32));
         }
     }
-    (heads, entries)
+    pairs
 }
 
-/// For every node i, the nodes j of other fibres with |x_j − x_i| ≤ `reach`, each with the
-/// tag `keep(i, j)` gives it (None drops the pair): the rows of a Verlet list, each in
-/// increasing j (the same for any number of threads and any cell grid).
+/// Every pair of nodes i, j of other fibres with |x_j − x_i| ≤ `reach`, once, as (i, j, tag)
+/// with the tag `keep(i, j)` gives it (None drops the pair; `keep` must be symmetric in i and
+/// j), in parts in the cells' order: which of the two nodes comes first in a pair, and where
+/// the pair lies, depend on the cell grid, but not on the number of threads.
 pub fn pairs_within(
     x: &[Vector3<f64>],
     fibre: &[u32],
     reach: f64,
     keep: impl Fn(usize, u32) -> Option<u32> + Sync,
-) -> Rows {
-    rows_within(&CellList::for_search(x, fibre, reach), keep)
+) -> Vec<Vec<(u32, u32, u32)>> {
+    pairs_of(&CellList::for_search(x, fibre, reach), keep)
 }
 
-/// The rows of [`pairs_within`] from a cell list binned for them ([`CellList::for_search`]).
-pub fn rows_within(list: &CellList, keep: impl Fn(usize, u32) -> Option<u32> + Sync) -> Rows {
+/// The pairs of [`pairs_within`] from a cell list binned for them ([`CellList::for_search`]),
+/// searched in parallel, each found once ([`half_pairs`]).
+pub fn pairs_of(
+    list: &CellList,
+    keep: impl Fn(usize, u32) -> Option<u32> + Sync,
+) -> Vec<Vec<(u32, u32, u32)>> {
     let r2 = list.radius * list.radius;
-    let n = list.order.len();
     // Tasks of whole cells, about CHUNK nodes each.
     let mut bounds = vec![0usize];
     for c in 0..list.keys.len() {
@@ -399,35 +406,10 @@ pub fn rows_within(list: &CellList, keep: impl Fn(usize, u32) -> Option<u32> + S
     if *bounds.last().expect("starts at 0") != list.keys.len() {
         bounds.push(list.keys.len());
     }
-    let parts: Vec<Part> = bounds
+    bounds
         .par_windows(2)
-        .map(|w| search_cells(list, w[0]..w[1], r2, &keep))
-        .collect();
-    let mut len = vec![0u32; n];
-    for (heads, _) in &parts {
-        for &(i, l) in heads {
-            len[i as usize] = l;
-        }
-    }
-    let mut off = Vec::with_capacity(n + 1);
-    off.push(0u32);
-    for l in &len {
-        off.push(off.last().expect("starts at 0") + l);
-    }
-    let total = *off.last().expect("starts at 0") as usize;
-    let (mut nbr, mut tag) = (vec![0u32; total], vec![0u32; total]);
-    for (heads, entries) in &parts {
-        let mut e = 0;
-        for &(i, l) in heads {
-            let at = off[i as usize] as usize;
-            for (k, &(j, t)) in entries[e..e + l as usize].iter().enumerate() {
-                nbr[at + k] = j;
-                tag[at + k] = t;
-            }
-            e += l as usize;
-        }
-    }
-    Rows { off, nbr, tag }
+        .map(|w| half_pairs(list, w[0]..w[1], r2, &keep))
+        .collect()
 }
 
 #[cfg(test)]
@@ -462,14 +444,11 @@ mod tests {
                 pts.push(Vector3::new(1e6, -3e5, 7e4));
             }
             let fibre: Vec<u32> = (0..pts.len() as u32).collect();
-            let rows = pairs_within(&pts, &fibre, r, |_, _| Some(0));
-            let mut got: Vec<(u32, u32)> = (0..pts.len())
-                .flat_map(|i| {
-                    rows.nbr[rows.off[i] as usize..rows.off[i + 1] as usize]
-                        .iter()
-                        .filter(move |&&j| j as usize > i)
-                        .map(move |&j| (i as u32, j))
-                })
+            let parts = pairs_within(&pts, &fibre, r, |_, _| Some(0));
+            let mut got: Vec<(u32, u32)> = parts
+                .iter()
+                .flatten()
+                .map(|&(i, j, _)| (i.min(j), i.max(j)))
                 .collect();
             got.sort_unstable();
             assert_eq!(

@@ -36,6 +36,91 @@ impl<T: Copy + Default> SlackRows<T> {
         rows
     }
 
+    /// The store (its memory kept) becomes empty rows, row i with room for `lens[i]` entries
+    /// (and its slack), to be filled by [`Self::fill_pairs`].
+    pub fn lay_out(&mut self, lens: &[u32]) {
+        let total = lens.iter().map(|&l| l as usize).sum::<usize>();
+        self.clear(lens.len(), total);
+        let mut at = 0u32;
+        for &len in lens {
+            let cap = room(len as usize) as u32;
+            self.start.push(at);
+            self.len.push(0);
+            self.cap.push(cap);
+            at += cap;
+        }
+        self.data.resize(at as usize, T::default());
+    }
+
+    /// The rows just laid out ([`Self::lay_out`]) filled from pairs: `ends(p)` gives pair p's
+    /// two entries (row, item), or None for a pair left out; each row then sorted by `key`
+    /// (with keys unique within a row, the rows do not depend on the pairs' order). In
+    /// parallel: each task takes a range of rows, reads every pair and keeps the entries of
+    /// its rows.
+    pub fn fill_pairs<P: Sync, K: Ord>(
+        &mut self,
+        parts: &[Vec<P>],
+        ends: impl Fn(&P) -> Option<[(u32, T); 2]> + Sync,
+        key: impl Fn(&T) -> K + Sync,
+    ) where
+        T: Send + Sync,
+    {
+        let n = self.rows();
+        assert!(
+            self.live == 0 && self.start.windows(2).all(|w| w[0] <= w[1]),
+            "fill_pairs follows lay_out"
+        );
+        let tasks = rayon::current_num_threads().clamp(1, n.max(1));
+        // Row ranges of about equal room, each with its data and lengths.
+        let total = self.data.len();
+        let mut bounds = vec![0usize];
+        for k in 1..tasks {
+            let want = (k * total / tasks) as u32;
+            bounds.push(self.start.partition_point(|&s| s < want).max(bounds[k - 1]));
+        }
+        bounds.push(n);
+        let mut pieces = Vec::with_capacity(tasks);
+        let (mut data, mut len) = (&mut self.data[..], &mut self.len[..]);
+        let mut taken = 0usize;
+        for w in bounds.windows(2) {
+            let end = if w[1] == n {
+                total
+            } else {
+                self.start[w[1]] as usize
+            };
+            let (d, rest) = std::mem::take(&mut data).split_at_mut(end - taken);
+            let (l, lrest) = std::mem::take(&mut len).split_at_mut(w[1] - w[0]);
+            pieces.push((w[0]..w[1], taken, d, l));
+            (data, len, taken) = (rest, lrest, end);
+        }
+        let (start, cap) = (&self.start, &self.cap);
+        use rayon::prelude::*;
+        let filled: usize = pieces
+            .into_par_iter()
+            .map(|(rows, base, data, len)| {
+                let mut count = 0usize;
+                for p in parts.iter().flatten() {
+                    for (i, item) in ends(p).into_iter().flatten() {
+                        let i = i as usize;
+                        if rows.contains(&i) {
+                            let k = i - rows.start;
+                            assert!(len[k] < cap[i], "row {i} is full");
+                            data[start[i] as usize - base + len[k] as usize] = item;
+                            len[k] += 1;
+                            count += 1;
+                        }
+                    }
+                }
+                for (k, i) in rows.clone().enumerate() {
+                    let s = start[i] as usize - base;
+                    data[s..s + len[k] as usize].sort_unstable_by_key(&key);
+                }
+                count
+            })
+            .sum();
+        self.live = filled;
+    }
+
     /// Empties the store, keeping its memory, for `rows` rows to be pushed.
     pub fn clear(&mut self, rows: usize, entries: usize) {
         for v in [&mut self.start, &mut self.len, &mut self.cap] {
@@ -216,5 +301,52 @@ mod tests {
             rows.data.len(),
             plain.iter().map(|r| room(r.len())).sum::<usize>()
         );
+    }
+
+    /// Rows filled from pairs (each pair in both its rows, some pairs left out) are the
+    /// symmetric rows, each increasing, on one thread or several.
+    #[test]
+    fn fill_pairs_makes_sorted_symmetric_rows() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let n = 300;
+        let mut pairs: Vec<(u32, u32, bool)> = (0..2000)
+            .map(|_| {
+                let i = rng.gen_range(0..n);
+                (i, (i + rng.gen_range(1..n)) % n, rng.gen_bool(0.8))
+            })
+            .collect();
+        pairs.sort_unstable_by_key(|&(i, j, _)| (i.min(j), i.max(j)));
+        pairs.dedup_by_key(|&mut (i, j, _)| (i.min(j), i.max(j)));
+        let mut want = vec![Vec::new(); n as usize];
+        for &(i, j, keep) in &pairs {
+            if keep {
+                want[i as usize].push(j);
+                want[j as usize].push(i);
+            }
+        }
+        want.iter_mut().for_each(|r| r.sort_unstable());
+        let lens: Vec<u32> = want.iter().map(|r| r.len() as u32).collect();
+        pairs.reverse();
+        let parts: Vec<Vec<(u32, u32, bool)>> = pairs.chunks(97).map(|c| c.to_vec()).collect();
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a pool");
+            let mut rows = SlackRows::default();
+            rows.push_row([5u32, 6]);
+            pool.install(|| {
+                rows.lay_out(&lens);
+                rows.fill_pairs(
+                    &parts,
+                    |&(i, j, keep)| keep.then_some([(i, j), (j, i)]),
+                    |&v| v,
+                )
+            });
+            for (i, r) in want.iter().enumerate() {
+                assert_eq!(rows.row(i), &r[..], "row {i}, {threads} threads");
+            }
+            assert_eq!(rows.entries(), lens.iter().sum::<u32>() as usize);
+        }
     }
 }
