@@ -261,8 +261,13 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure) -> Resul
         };
         if !s.label.is_empty() {
             any_label = true;
+            // The legend's sample as the series is drawn: solid, or dashed for an invalid
+            // run (two strokes with a gap).
+            let gap = if s.invalid { 4 } else { 0 };
             anno.label(&s.label).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (8, 0)], c.stroke_width(3))
+                    + PathElement::new(vec![(8 + gap, 0), (20, 0)], c.stroke_width(3))
             });
         }
     }
