@@ -63,7 +63,7 @@ fn regimes(m: &Model, x: &[Vector3<f64>]) -> Regimes {
             "bond {k} stiffer than assumed"
         );
         let dr = len - t.r0[k];
-        let onset = ct.strain * b.effective_length(k);
+        let onset = ct.strain * b.effective_length(t, k);
         assert!((dr - onset).abs() > 2.0 * H, "bond {k} at the contact kink");
         if broken(k) {
             r.bond_broken += 1;

@@ -119,8 +119,10 @@ fn watch(
     };
     if let (Some(b), Some(sc)) = (sim.model.get::<Bonds>(), fibre_sc) {
         for k in 0..b.len() {
-            let crit = sim.model.topo.crit[k].unwrap_or(sc);
-            w.f_crit = w.f_crit.max(b.stiffness(k) * crit * b.effective_length(k));
+            let crit = sim.model.topo.crit(k).unwrap_or(sc);
+            w.f_crit = w
+                .f_crit
+                .max(b.stiffness(k) * crit * b.effective_length(&sim.model.topo, k));
             w.k_max = w.k_max.max(b.stiffness(k));
         }
     }

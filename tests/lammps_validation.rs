@@ -500,7 +500,7 @@ fn bonds_past_onset(model: &Model, x: &[Vector3<f64>]) -> usize {
         .filter(|&k| {
             let (i, j) = t.pairs[k];
             let dr = (x[j as usize] - x[i as usize]).norm() - t.r0[k];
-            dr < c.strain * b.effective_length(k)
+            dr < c.strain * b.effective_length(t, k)
         })
         .count()
 }

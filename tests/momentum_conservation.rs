@@ -48,7 +48,7 @@ duration = 0.1
     for (k, &(i, j)) in m.topo.pairs.iter().enumerate() {
         terms[i as usize] += 1;
         terms[j as usize] += 1;
-        s += 2.0 * b.force(k, &x, m.breaks.as_ref()).norm();
+        s += 2.0 * b.force(k, &x, &m.topo, m.breaks.as_ref()).norm();
     }
     for (i, j) in v.pairs() {
         let (i, j) = (i as usize, j as usize);

@@ -48,8 +48,9 @@ impl super::EffectSection for Breakage {
 /// Break state of every bond.
 #[derive(Debug)]
 pub struct BreakState {
-    /// Critical strain of each bond.
-    pub critical_strain: Vec<f64>,
+    /// Critical strain of the bonds the topology gives none (`Topology::crit`): the
+    /// fibres' (per bond only where the table has one, so no copy of it per bond here).
+    fibre_sc: f64,
     broken: Vec<AtomicBool>,
     /// Elastic energy each bond held at the evaluation it broke (zJ), as f64 bits.
     released: Vec<AtomicU64>,
@@ -62,15 +63,18 @@ impl BreakState {
     pub fn new(topo: &Topology, section: &Breakage) -> Self {
         let n = topo.len();
         BreakState {
-            critical_strain: topo
-                .crit
-                .iter()
-                .map(|c| c.unwrap_or(section.critical_strain))
-                .collect(),
+            fibre_sc: section.critical_strain,
             broken: (0..n).map(|_| AtomicBool::new(false)).collect(),
             released: (0..n).map(|_| AtomicU64::new(0)).collect(),
             fresh: Mutex::new(Vec::new()),
         }
+    }
+
+    /// Critical strain of bond b of `topo` (the table this state was made for): its own
+    /// (a crosslink's), else the fibres'.
+    #[inline]
+    pub fn critical_strain(&self, topo: &Topology, b: usize) -> f64 {
+        topo.crit(b).unwrap_or(self.fibre_sc)
     }
 
     pub fn len(&self) -> usize {

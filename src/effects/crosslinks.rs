@@ -185,12 +185,14 @@ impl Crosslinks {
                 .collect(),
             DrawPer::Bond => Vec::new(),
         };
+        topo.crit.clear();
         for k in 0..topo.len() {
             if topo.kind[k] == BondKind::Crosslink {
-                topo.crit[k] = Some(match self.draw_per {
+                let sc = match self.draw_per {
                     DrawPer::Crossover => per_crossover[topo.crossover[k] as usize],
                     DrawPer::Bond => draw(&mut rng, mean, sd, self.negative_draw),
-                });
+                };
+                topo.crit.push((k as u32, sc));
             }
         }
     }

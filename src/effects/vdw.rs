@@ -461,6 +461,8 @@ impl Vdw {
 
     /// Bins the nodes at `x` again for the row searches (the rows stay).
     fn rebin(&mut self, x: &[Vector3<f64>], fibre: &[u32]) {
+        // The old cells go first: the two never take memory at once.
+        self.cells = None;
         self.cells = Some(CellList::for_search(x, fibre, self.law.cutoff + self.skin));
         self.x_build.clear();
         self.x_build.extend_from_slice(x);
@@ -474,6 +476,8 @@ impl Vdw {
             self.crosslinked = Crosslinked::of(topo, x.len());
         }
         let (xl, rule) = (&self.crosslinked, self.rule);
+        // The old cells go first: the two never take memory at once.
+        self.cells = None;
         let cells = CellList::for_search(x, fibre, reach);
         let pairs = crate::neighbours::cells::pairs_of(&cells, |i, j| keep(xl, rule, tags, i, j));
         self.cells = Some(cells);

@@ -48,8 +48,10 @@ pub struct Topology {
     pub kind: Vec<BondKind>,
     /// Crossover of a crosslink bond, [`NO_CROSSOVER`] for fibre bonds.
     pub crossover: Vec<u32>,
-    /// Critical strain of crosslink bonds (None: the fibre value).
-    pub crit: Vec<Option<f64>>,
+    /// The bonds with a critical strain of their own (crosslinks), increasing in bond, each
+    /// with it; every other bond takes the fibre value (see [`Self::crit`]). Kept apart, not
+    /// one entry per bond: most bonds are fibre bonds.
+    pub crit: Vec<(u32, f64)>,
     /// Spring constant of each bond (pN/nm) when the network source gives it (a data file's
     /// own bonds); None: the bonds effect derives it from the micromodulus.
     pub spring: Option<Vec<f64>>,
@@ -63,6 +65,15 @@ pub struct Topology {
 }
 
 impl Topology {
+    /// Bond b's own critical strain, if it has one (None: the fibre value).
+    #[inline]
+    pub fn crit(&self, b: usize) -> Option<f64> {
+        self.crit
+            .binary_search_by_key(&(b as u32), |e| e.0)
+            .ok()
+            .map(|k| self.crit[k].1)
+    }
+
     /// The bond table of `fibre` bonds and `crosslinks`, sorted by node pair; the crosslink
     /// critical strains are set later by the crosslinks effect.
     pub fn assemble(
@@ -94,7 +105,7 @@ impl Topology {
                 .collect(),
             kind: all.iter().map(|b| b.2).collect(),
             crossover: all.iter().map(|b| b.3).collect(),
-            crit: vec![None; all.len()],
+            crit: Vec::new(),
             spring: None,
             pairs,
             crossovers,
@@ -125,7 +136,7 @@ impl Topology {
             r0: all.iter().map(|b| b.r0).collect(),
             kind,
             crossover: vec![NO_CROSSOVER; all.len()],
-            crit: vec![None; all.len()],
+            crit: Vec::new(),
             spring: Some(all.iter().map(|b| b.k).collect()),
             pairs,
             crossovers: Vec::new(),

@@ -104,13 +104,13 @@ pub struct Bonds {
     calibration: Option<CalibrationReport>,
     /// What the calibration could not do, and nodes without bonds.
     warnings: Vec<String>,
-    /// Effective length ℓ = max(r0, floor).
-    l_eff: Vec<f64>,
+    /// The floor of the effective length ℓ = max(r0, floor) (nm).
+    floor: f64,
     /// Spring constant k (pN/nm).
     k: Vec<f64>,
+    /// Stretch r − r0 past which each bond breaks, s_c ℓ (infinite without breakage).
+    dr_crit: Vec<f64>,
     contact: Option<ContactLaw>,
-    /// All bond parameters in bond order.
-    params: Vec<BondParam>,
     /// The bonds along fibres, as a stencil over the nodes.
     stencil: Stencil,
     /// Local bonds grouped by node chunk: chunk c owns `local[local_off[c]..local_off[c+1]]`.
@@ -245,27 +245,21 @@ impl Bonds {
                 (k, Some(mm), Some(cal.report), cal.warnings)
             }
         };
-        let params: Vec<BondParam> = (0..topo.len())
-            .map(|b| BondParam {
-                i: topo.pairs[b].0,
-                j: topo.pairs[b].1,
-                b: b as u32,
-                r0: topo.r0[b],
-                k: k[b],
-                dr_crit: ctx
-                    .breaks
-                    .map_or(f64::INFINITY, |state| state.critical_strain[b] * l_eff[b]),
-                dr_contact: contact.map_or(f64::NEG_INFINITY, |c| c.strain * l_eff[b]),
+        let dr_crit: Vec<f64> = (0..topo.len())
+            .map(|b| {
+                ctx.breaks.map_or(f64::INFINITY, |state| {
+                    state.critical_strain(topo, b) * l_eff[b]
+                })
             })
             .collect();
         let mut bonds = Bonds {
             micromodulus: mm,
             calibration,
             warnings,
-            l_eff,
+            floor,
             k,
+            dr_crit,
             contact,
-            params,
             stencil: Stencil::default(),
             local: Vec::new(),
             local_off: Vec::new(),
@@ -279,12 +273,29 @@ impl Bonds {
         bonds
     }
 
+    /// Bond b's kernel parameters, from the bond table and this effect's per-bond numbers
+    /// (built when needed, not kept: the kernels hold their own copies).
+    #[inline]
+    fn param(&self, topo: &Topology, b: usize) -> BondParam {
+        let l_eff = self.effective_length(topo, b);
+        BondParam {
+            i: topo.pairs[b].0,
+            j: topo.pairs[b].1,
+            b: b as u32,
+            r0: topo.r0[b],
+            k: self.k[b],
+            dr_crit: self.dr_crit[b],
+            dr_contact: self.contact.map_or(f64::NEG_INFINITY, |c| c.strain * l_eff),
+        }
+    }
+
     /// Splits the bonds into chunk-local and remote ones and builds the gather and cut lists.
     fn lay_out(&mut self, ctx: &Ctx) {
         let nodes = ctx.net.nodes();
         let topo = ctx.topo;
-        let (stencil, rest) =
-            Stencil::split(&self.params, nodes, |b| topo.kind[b] == BondKind::Fibre);
+        let params: Vec<BondParam> = (0..self.len()).map(|b| self.param(topo, b)).collect();
+        let (stencil, rest) = Stencil::split(&params, nodes, |b| topo.kind[b] == BondKind::Fibre);
+        drop(params);
         self.stencil = stencil;
         let chunk_of = |i: u32| i as usize / NODE_CHUNK;
         let (mut local, remote): (Vec<BondParam>, Vec<BondParam>) =
@@ -319,11 +330,11 @@ impl Bonds {
     }
 
     pub fn len(&self) -> usize {
-        self.params.len()
+        self.k.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.params.is_empty()
+        self.k.is_empty()
     }
 
     /// The contact branch, when the scene has one.
@@ -353,21 +364,27 @@ impl Bonds {
         self.k[b]
     }
 
-    /// Effective length ℓ = max(|ξ|, floor) of bond b (nm).
-    pub fn effective_length(&self, b: usize) -> f64 {
-        self.l_eff[b]
+    /// Effective length ℓ = max(|ξ|, floor) of bond b of `topo` (nm).
+    pub fn effective_length(&self, topo: &Topology, b: usize) -> f64 {
+        topo.r0[b].max(self.floor)
     }
 
     /// Stretch r − r0 past which bond b breaks (s_c ℓ); infinite without breakage.
     pub fn critical_stretch(&self, b: usize) -> f64 {
-        self.params[b].dr_crit
+        self.dr_crit[b]
     }
 
-    /// Force on `pairs[b].0` from `pairs[b].1` at positions x, without breaking anything
-    /// (the break state of the last evaluation applies).
-    pub fn force(&self, b: usize, x: &[Vector3<f64>], breaks: Option<&BreakState>) -> Vector3<f64> {
+    /// Force on `pairs[b].0` from `pairs[b].1` of `topo` at positions x, without breaking
+    /// anything (the break state of the last evaluation applies).
+    pub fn force(
+        &self,
+        b: usize,
+        x: &[Vector3<f64>],
+        topo: &Topology,
+        breaks: Option<&BreakState>,
+    ) -> Vector3<f64> {
         let kappa = self.contact.map_or(0.0, |c| c.stiffness);
-        let p = &self.params[b];
+        let p = &self.param(topo, b);
         match (breaks.is_some(), self.contact.is_some()) {
             (false, false) => bond_force::<false, false, false>(p, x, kappa, breaks, None),
             (false, true) => bond_force::<false, true, false>(p, x, kappa, breaks, None),
@@ -379,6 +396,7 @@ impl Bonds {
     fn kernel<const BREAK: bool, const CONTACT: bool>(
         &mut self,
         x: &[Vector3<f64>],
+        topo: &Topology,
         breaks: Option<&BreakState>,
         motion: Option<&Motion>,
         forces: &mut [Vector3<f64>],
@@ -387,7 +405,7 @@ impl Bonds {
         let fresh = self.stencil.add_forces::<BREAK, CONTACT>(x, kappa, forces);
         if let Some(state) = breaks {
             for f in &fresh {
-                let p = &self.params[f.bond as usize];
+                let p = &self.param(topo, f.bond as usize);
                 state.set_broken(f.bond as usize, released_at_break(p, x, f.dr, motion));
                 self.stencil.mark(f);
             }
@@ -454,10 +472,10 @@ impl Effect for Bonds {
     fn add_forces(&mut self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]) {
         let (breaks, motion) = (ctx.breaks, ctx.motion.as_ref());
         match (breaks.is_some(), self.contact.is_some()) {
-            (false, false) => self.kernel::<false, false>(x, breaks, motion, forces),
-            (false, true) => self.kernel::<false, true>(x, breaks, motion, forces),
-            (true, false) => self.kernel::<true, false>(x, breaks, motion, forces),
-            (true, true) => self.kernel::<true, true>(x, breaks, motion, forces),
+            (false, false) => self.kernel::<false, false>(x, ctx.topo, breaks, motion, forces),
+            (false, true) => self.kernel::<false, true>(x, ctx.topo, breaks, motion, forces),
+            (true, false) => self.kernel::<true, false>(x, ctx.topo, breaks, motion, forces),
+            (true, true) => self.kernel::<true, true>(x, ctx.topo, breaks, motion, forces),
         }
         if let Some(state) = breaks {
             state.sort_fresh();
@@ -494,7 +512,7 @@ impl Effect for Bonds {
             .enumerate()
             .for_each(|(p, o)| {
                 for b in ctx.topo.incident(p) {
-                    let bp = &self.params[b];
+                    let bp = &self.param(ctx.topo, b);
                     let q = if bp.i as usize == p { bp.j } else { bp.i } as usize;
                     let d = x[q] - x[p];
                     let r = d.norm();
@@ -524,7 +542,7 @@ impl Effect for Bonds {
             let broken = ctx.breaks.is_some_and(|state| state.is_broken(b));
             let mut e = if broken { 0.0 } else { 0.5 * dr * dr };
             if let Some(c) = &self.contact {
-                e += c.energy(dr, self.l_eff[b]);
+                e += c.energy(dr, self.effective_length(ctx.topo, b));
             }
             self.k[b] * e
         })
@@ -539,7 +557,7 @@ impl Effect for Bonds {
         self.cross[plane]
             .iter()
             .fold(Vector3::zeros(), |acc, &(b, s)| {
-                acc + self.force(b as usize, x, ctx.breaks) * s
+                acc + self.force(b as usize, x, ctx.topo, ctx.breaks) * s
             })
     }
 
@@ -587,7 +605,7 @@ impl Effect for Bonds {
                 .topo
                 .incident(p)
                 .filter(|&b| !state.is_broken(b))
-                .map(|b| self.k[b] * self.params[b].dr_crit)
+                .map(|b| self.k[b] * self.dr_crit[b])
                 .fold(f64::INFINITY, f64::min);
             let ratio = fp.norm() / weakest;
             if ratio > 1.0 {
@@ -630,9 +648,12 @@ impl Effect for Bonds {
     }
 
     fn blames(&self, x: &[Vector3<f64>], ctx: &Ctx, p: usize) -> bool {
-        ctx.topo
-            .incident(p)
-            .any(|b| !self.force(b, x, ctx.breaks).iter().all(|c| c.is_finite()))
+        ctx.topo.incident(p).any(|b| {
+            !self
+                .force(b, x, ctx.topo, ctx.breaks)
+                .iter()
+                .all(|c| c.is_finite())
+        })
     }
 
     fn lammps(&self, ctx: &Ctx, settings: &LammpsSettings) -> Result<LammpsPart> {

@@ -95,7 +95,7 @@ pub fn exact_laws(bonds: &Bonds, topo: &Topology) -> Vec<BondType> {
                 k: 0.5 * bonds.stiffness(b),
                 r0,
                 rmax: dr.is_finite().then_some(r0 + dr),
-                onset: contact.map(|c| c.strain * bonds.effective_length(b)),
+                onset: contact.map(|c| c.strain * bonds.effective_length(topo, b)),
             }
         })
         .collect()
@@ -183,7 +183,7 @@ pub fn binned_laws(
     let n = bonds.len();
     let k: Vec<f64> = (0..n).map(|b| 0.5 * bonds.stiffness(b)).collect();
     let sc: Vec<f64> = match ctx.breaks {
-        Some(state) => state.critical_strain.clone(),
+        Some(state) => (0..n).map(|b| state.critical_strain(topo, b)).collect(),
         None => vec![0.0; n],
     };
     let (bk, br, bs) = (bins(&k, tol), bins(&topo.r0, tol), bins(&sc, tol));
