@@ -48,8 +48,8 @@ impl super::EffectSection for Breakage {
 /// Break state of every bond.
 #[derive(Debug)]
 pub struct BreakState {
-    /// Critical strain of the bonds the topology gives none (`Topology::crit`): the
-    /// fibres' (per bond only where the table has one, so no copy of it per bond here).
+    /// Critical strain of every bond without its own in the bond table (`Topology::crit`,
+    /// the crosslinks' draws): the fibres' value, kept once rather than per bond.
     fibre_sc: f64,
     broken: Vec<AtomicBool>,
     /// Elastic energy each bond held at the evaluation it broke (zJ), as f64 bits.

@@ -486,7 +486,7 @@ impl Vdw {
         self.x_build.extend_from_slice(x);
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
-        self.cross_from(pairs.iter().flatten().copied());
+        self.cross = cross_pairs(&self.side, pairs.iter().flatten().copied());
         self.rebuilds += 1;
     }
 
@@ -658,35 +658,15 @@ impl Vdw {
         row.sort_unstable_by_key(|e| e.0);
     }
 
-    /// The pairs across the cut planes, from the list's pairs (each once, either way round):
-    /// per plane, (i on the negative side, j on the positive side, tag) in the rows' order
-    /// (i increasing; within a row the untagged pairs, then the tagged, each in increasing j).
-    fn cross_from(&mut self, pairs: impl Iterator<Item = (u32, u32, u32)>) {
-        let mut cross = [Vec::new(), Vec::new()];
-        for (i, j, t) in pairs {
-            let (si, sj) = (self.side[i as usize], self.side[j as usize]);
-            for (plane, c) in cross.iter_mut().enumerate() {
-                if si[plane] != sj[plane] {
-                    c.push(if si[plane] { (i, j, t) } else { (j, i, t) });
-                }
-            }
-        }
-        for c in &mut cross {
-            c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
-        }
-        self.cross = cross;
-    }
-
-    /// [`Self::cross_from`] the rows (after a restore).
+    /// [`cross_pairs`] of the rows (after a restore).
     fn find_cross(&mut self) {
-        let pairs: Vec<(u32, u32, u32)> = (0..self.plain.rows())
-            .flat_map(|i| {
-                self.row(i)
-                    .filter(move |&(j, _)| j > i)
-                    .map(move |(j, t)| (i as u32, j as u32, t))
-            })
-            .collect();
-        self.cross_from(pairs.into_iter());
+        let rows = (0..self.plain.rows()).flat_map(|i| {
+            self.row(i)
+                .filter(move |&(j, _)| j > i)
+                .map(move |(j, t)| (i as u32, j as u32, t))
+        });
+        let cross = cross_pairs(&self.side, rows);
+        self.cross = cross;
     }
 
     /// Node i's pairs across cut plane `plane` (i on its negative side), in its row's order.
@@ -1195,6 +1175,29 @@ pub fn adhesion_per_length(law: &LjLaw, v: f64, spacing: f64) -> f64 {
 /// The tag a pair of different fibres gets in the list (None: never listed), by the scene's
 /// rule for crosslinked pairs.
 #[inline]
+/// The pairs across the cut planes, from the list's pairs (each once, either way round), with
+/// `side` each node's side of the planes: per plane, (i on the negative side, j on the
+/// positive side, tag) in the rows' order (i increasing; within a row the untagged pairs,
+/// then the tagged, each in increasing j).
+fn cross_pairs(
+    side: &[[bool; 2]],
+    pairs: impl Iterator<Item = (u32, u32, u32)>,
+) -> [Vec<(u32, u32, u32)>; 2] {
+    let mut cross = [Vec::new(), Vec::new()];
+    for (i, j, t) in pairs {
+        let (si, sj) = (side[i as usize], side[j as usize]);
+        for (plane, c) in cross.iter_mut().enumerate() {
+            if si[plane] != sj[plane] {
+                c.push(if si[plane] { (i, j, t) } else { (j, i, t) });
+            }
+        }
+    }
+    for c in &mut cross {
+        c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
+    }
+    cross
+}
+
 fn keep(xl: &Crosslinked, rule: BondedPairs, tags: bool, i: usize, j: u32) -> Option<u32> {
     match (xl.bond(i, j), rule) {
         (None, _) | (Some(_), BondedPairs::Include) => Some(UNTAGGED),

@@ -122,9 +122,10 @@ pub struct Bonds {
     remote_force: Vec<Vector3<f64>>,
     adj_off: Vec<u32>,
     adj: Vec<(u32, f64)>,
-    /// Bonds crossing x = 0 and y = 0 (by reference position) with the sign of their force on
-    /// the node on the negative side.
-    cross: [Vec<(u32, f64)>; 2],
+    /// Bonds crossing x = 0 and y = 0 (by reference position), each with its parameters (a
+    /// copy, as the kernels keep theirs: read every step) and the sign of its force on the
+    /// node on the negative side.
+    cross: [Vec<(BondParam, f64)>; 2],
 }
 
 /// The energy a bond of stiffness k gives up when it breaks at stretch `dr`, having had
@@ -216,7 +217,6 @@ impl Bonds {
         let (topo, mat) = (ctx.topo, setup.material);
         let floor = mat.bond_length_floor;
         let contact = setup.sections.contact.as_ref().map(ContactLaw::from);
-        let l_eff: Vec<f64> = topo.r0.iter().map(|&r| r.max(floor)).collect();
         let (k, mm, calibration, warnings) = match &topo.spring {
             // The source's own spring constants (a data file's bonds): kept exactly, nothing
             // calibrated.
@@ -239,7 +239,7 @@ impl Bonds {
                             * mat.influence.at(topo.r0[b], mat.horizon)
                             * ctx.volume[i as usize]
                             * ctx.volume[j as usize]
-                            / l_eff[b]
+                            / effective_length(topo.r0[b], floor)
                     })
                     .collect();
                 (k, Some(mm), Some(cal.report), cal.warnings)
@@ -248,7 +248,7 @@ impl Bonds {
         let dr_crit: Vec<f64> = (0..topo.len())
             .map(|b| {
                 ctx.breaks.map_or(f64::INFINITY, |state| {
-                    state.critical_strain(topo, b) * l_eff[b]
+                    state.critical_strain(topo, b) * effective_length(topo.r0[b], floor)
                 })
             })
             .collect();
@@ -322,7 +322,12 @@ impl Bonds {
             .map(|e| (e / 2, if e % 2 == 0 { 1.0 } else { -1.0 }))
             .collect();
         self.adj_off = adj_off;
-        self.cross = [0, 1].map(|k| crossing(ctx.topo, &ctx.net.x0, k));
+        self.cross = [0, 1].map(|k| {
+            crossing(topo, &ctx.net.x0, k)
+                .into_iter()
+                .map(|(b, s)| (self.param(topo, b as usize), s))
+                .collect()
+        });
         self.remote_force = vec![Vector3::zeros(); remote.len()];
         self.local = local;
         self.local_off = local_off;
@@ -366,7 +371,7 @@ impl Bonds {
 
     /// Effective length ℓ = max(|ξ|, floor) of bond b of `topo` (nm).
     pub fn effective_length(&self, topo: &Topology, b: usize) -> f64 {
-        topo.r0[b].max(self.floor)
+        effective_length(topo.r0[b], self.floor)
     }
 
     /// Stretch r − r0 past which bond b breaks (s_c ℓ); infinite without breakage.
@@ -383,8 +388,18 @@ impl Bonds {
         topo: &Topology,
         breaks: Option<&BreakState>,
     ) -> Vector3<f64> {
+        self.param_force(&self.param(topo, b), x, breaks)
+    }
+
+    /// Force on `p.i` from `p.j` at positions x for the bond with parameters `p`, without
+    /// breaking anything.
+    fn param_force(
+        &self,
+        p: &BondParam,
+        x: &[Vector3<f64>],
+        breaks: Option<&BreakState>,
+    ) -> Vector3<f64> {
         let kappa = self.contact.map_or(0.0, |c| c.stiffness);
-        let p = &self.param(topo, b);
         match (breaks.is_some(), self.contact.is_some()) {
             (false, false) => bond_force::<false, false, false>(p, x, kappa, breaks, None),
             (false, true) => bond_force::<false, true, false>(p, x, kappa, breaks, None),
@@ -445,6 +460,12 @@ impl Bonds {
 
 /// Bonds crossing plane `k` (x = 0 or y = 0 by reference position) with the sign of their
 /// force on the node on the negative side.
+/// Effective length ℓ = max(|ξ|, floor) of a bond of reference length `r0` (nm).
+#[inline]
+fn effective_length(r0: f64, floor: f64) -> f64 {
+    r0.max(floor)
+}
+
 fn crossing(topo: &Topology, x0: &[Vector3<f64>], k: usize) -> Vec<(u32, f64)> {
     topo.pairs
         .iter()
@@ -556,8 +577,8 @@ impl Effect for Bonds {
     fn cut_force(&self, x: &[Vector3<f64>], ctx: &Ctx, plane: usize) -> Vector3<f64> {
         self.cross[plane]
             .iter()
-            .fold(Vector3::zeros(), |acc, &(b, s)| {
-                acc + self.force(b as usize, x, ctx.topo, ctx.breaks) * s
+            .fold(Vector3::zeros(), |acc, (p, s)| {
+                acc + self.param_force(p, x, ctx.breaks) * *s
             })
     }
 
