@@ -24,17 +24,16 @@
 //!   cells verts first, then lines, so the cell arrays follow that order: the
 //!   vertices, the fibre polylines in fibre order, then the crosslinks.
 //!
-//! Float data is written as uncompressed little-endian base64 binary through
-//! `vtkio`; this round-trips bit-exactly through VTK 9's
-//! `vtkXMLPolyDataReader` (checked by `tests/vtk_readback.rs`).
+//! Float data is written as uncompressed little-endian base64 binary, streamed
+//! array by array into the file: the bytes `vtkio`'s writer gives for the same
+//! model (checked in the tests), without holding the encoded document in
+//! memory; vtkio stays the reader (studies, Python). The files round-trip
+//! bit-exactly through VTK 9's `vtkXMLPolyDataReader` (checked by
+//! `tests/vtk_readback.rs`).
 
 use nalgebra::Vector3;
+use std::io::Write;
 use std::path::{Component, Path, PathBuf};
-
-use vtkio::model::{
-    Attribute, Attributes, ByteOrder, DataSet, ElementType, IOBuffer, PolyDataPiece, Version,
-    VertexNumbers, Vtk,
-};
 
 /// One output frame of a fibre network.
 pub struct VtkFrame<'a> {
@@ -189,12 +188,6 @@ pub fn intact_cells(
 /// that was being written, since a run writes hundreds of them.
 #[derive(Debug, thiserror::Error)]
 pub enum VtkError {
-    #[error("vtkio failed to encode {path}: {source}", path = .path.display())]
-    Vtk {
-        path: PathBuf,
-        #[source]
-        source: vtkio::Error,
-    },
     #[error(
         "cannot write {path}: `{field}` has length {actual}, expected {expected}",
         path = .path.display()
@@ -219,13 +212,134 @@ pub fn write_vtp(path: &Path, fibre_offsets: &[usize], frame: &VtkFrame) -> crat
     validate(path, fibre_offsets, frame)?;
     let cells = intact_cells(fibre_offsets, frame.fibre, frame.intact.as_ref())
         .map_err(|r| invalid(path, r))?;
-    let vtk = build_polydata(cells, frame);
-    let mut bytes = Vec::new();
-    vtk.write_xml(&mut bytes).map_err(|source| VtkError::Vtk {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    crate::io::atomic::write(path, &bytes)
+    // Streamed to the file, each array encoded as it is written: a frame of a large network
+    // is never held a second time in memory (vtkio's writer builds the whole document first,
+    // every array copied, then base64-encoded, then serialised: about 0.7 KiB per node at
+    // the peak of a 10⁶-node run).
+    crate::io::atomic::write_with(path, |w| {
+        write_polydata(w, &cells, frame).map_err(|e| crate::error::Error::io(path, e))
+    })
+}
+
+/// A value as VTK stores it in a binary array (little-endian).
+trait Le: Copy {
+    const TYPE: &'static str;
+    const SIZE: usize;
+    fn put(self, out: &mut Vec<u8>);
+}
+
+macro_rules! le {
+    ($t:ty, $name:literal) => {
+        impl Le for $t {
+            const TYPE: &'static str = $name;
+            const SIZE: usize = std::mem::size_of::<$t>();
+            #[inline]
+            fn put(self, out: &mut Vec<u8>) {
+                out.extend_from_slice(&self.to_le_bytes());
+            }
+        }
+    };
+}
+le!(f64, "Float64");
+le!(u64, "UInt64");
+le!(u32, "UInt32");
+le!(u8, "UInt8");
+
+/// One inline binary `DataArray`: the tag, then base64 of the array's byte count (UInt64,
+/// the file's `header_type`) followed by its values, encoded in blocks as they are read.
+fn data_array<T: Le>(
+    w: &mut dyn Write,
+    name: Option<&str>,
+    components: usize,
+    values: impl ExactSizeIterator<Item = T>,
+) -> std::io::Result<()> {
+    write!(w, "<DataArray type=\"{}\"", T::TYPE)?;
+    if let Some(name) = name {
+        write!(w, " Name=\"{}\"", xml_escape(name))?;
+    }
+    write!(w, " format=\"binary\" NumberOfComponents=\"{components}\">")?;
+    {
+        let mut enc = base64::write::EncoderWriter::new(&mut *w, base64::STANDARD);
+        let mut block = Vec::with_capacity(BLOCK + 8);
+        block.extend_from_slice(&((values.len() * T::SIZE) as u64).to_le_bytes());
+        for v in values {
+            v.put(&mut block);
+            if block.len() >= BLOCK {
+                enc.write_all(&block)?;
+                block.clear();
+            }
+        }
+        enc.write_all(&block)?;
+        enc.finish()?;
+    }
+    w.write_all(b"</DataArray>")
+}
+
+/// Bytes gathered before they go to the base64 encoder.
+const BLOCK: usize = 1 << 16;
+
+fn xyz(v: &[Vector3<f64>]) -> impl ExactSizeIterator<Item = f64> + '_ {
+    // Three values per node: the iterator's length is known, as a DataArray's header needs.
+    (0..3 * v.len()).map(move |k| v[k / 3][k % 3])
+}
+
+/// The `.vtp` document of a frame, streamed into `w`: the same bytes vtkio writes for the
+/// same data (`tests::streamed_frame_is_vtkio_byte_for_byte`), see the module's layout.
+fn write_polydata(w: &mut dyn Write, cells: &Cells, frame: &VtkFrame) -> std::io::Result<()> {
+    let n = frame.positions.len();
+    // 1.0 is the XML version that introduced 64-bit block headers; VTK warns about versions
+    // newer than it knows.
+    w.write_all(
+        b"<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" \
+          header_type=\"UInt64\"><PolyData>",
+    )?;
+    write!(
+        w,
+        "<Piece NumberOfPoints=\"{n}\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" \
+         NumberOfPolys=\"0\" NumberOfVerts=\"{}\">",
+        cells.line_ends.len(),
+        cells.verts.len()
+    )?;
+    // Marking displacement as the active vector lets ParaView's "Warp By Vector" and glyph
+    // filters pick it without configuration; damage is the active scalar.
+    w.write_all(b"<PointData Scalars=\"damage\" Vectors=\"displacement\">")?;
+    data_array(w, Some("displacement"), 3, xyz(frame.displacement))?;
+    data_array(w, Some("velocity"), 3, xyz(frame.velocity))?;
+    data_array(w, Some("force"), 3, xyz(frame.force))?;
+    data_array(w, Some("damage"), 1, frame.damage.iter().copied())?;
+    data_array(w, Some("fibre"), 1, frame.fibre.iter().copied())?;
+    for (name, v) in frame.extra {
+        data_array(w, Some(name), 1, v.iter().copied())?;
+    }
+    w.write_all(b"</PointData><CellData>")?;
+    data_array(w, Some("fibre"), 1, cells.fibre.iter().copied())?;
+    data_array(w, Some("kind"), 1, cells.kind.iter().map(|&k| k as u8))?;
+    w.write_all(b"</CellData><Points>")?;
+    data_array(w, None, 3, xyz(frame.positions))?;
+    w.write_all(b"</Points>")?;
+    if !cells.verts.is_empty() {
+        w.write_all(b"<Verts>")?;
+        data_array(w, Some("connectivity"), 1, cells.verts.iter().copied())?;
+        data_array(
+            w,
+            Some("offsets"),
+            1,
+            (1..cells.verts.len() + 1).map(|k| k as u64),
+        )?;
+        w.write_all(b"</Verts>")?;
+    }
+    if !cells.line_ends.is_empty() {
+        w.write_all(b"<Lines>")?;
+        data_array(
+            w,
+            Some("connectivity"),
+            1,
+            cells.line_connectivity.iter().copied(),
+        )?;
+        data_array(w, Some("offsets"), 1, cells.line_ends.iter().copied())?;
+        w.write_all(b"</Lines>")?;
+    }
+    w.write_all(b"</Piece></PolyData></VTKFile>")
 }
 
 /// Writes a ParaView `.pvd` collection with one `DataSet` per `(time, file)`.
@@ -318,65 +432,6 @@ fn validate(path: &Path, offsets: &[usize], frame: &VtkFrame) -> Result<(), VtkE
         ));
     }
     Ok(())
-}
-
-fn flatten(v: &[Vector3<f64>]) -> Vec<f64> {
-    v.iter().flat_map(|p| [p.x, p.y, p.z]).collect()
-}
-
-fn build_polydata(cells: Cells, frame: &VtkFrame) -> Vtk {
-    let topo = |connectivity: Vec<u64>, offsets: Vec<u64>| {
-        (!offsets.is_empty()).then_some(VertexNumbers::XML {
-            connectivity,
-            offsets,
-        })
-    };
-    let vert_ends = (1..=cells.verts.len() as u64).collect();
-    let kind: Vec<u8> = cells.kind.iter().map(|&k| k as u8).collect();
-
-    let mut point_data = vec![
-        // Marking displacement as the active vector lets ParaView's
-        // "Warp By Vector" and glyph filters pick it without configuration.
-        Attribute::DataArray(vtkio::model::DataArray {
-            name: "displacement".into(),
-            elem: ElementType::Vectors,
-            data: IOBuffer::F64(flatten(frame.displacement)),
-        }),
-        Attribute::generic("velocity", 3).with_data(flatten(frame.velocity)),
-        Attribute::generic("force", 3).with_data(flatten(frame.force)),
-        Attribute::scalars("damage", 1).with_data(frame.damage.to_vec()),
-        Attribute::generic("fibre", 1).with_data(frame.fibre.to_vec()),
-    ];
-    point_data.extend(
-        frame
-            .extra
-            .iter()
-            .map(|(name, v)| Attribute::scalars(name.as_str(), 1).with_data(v.clone())),
-    );
-    let cell_data = vec![
-        Attribute::generic("fibre", 1).with_data(cells.fibre),
-        Attribute::generic("kind", 1).with_data(kind),
-    ];
-
-    Vtk {
-        // 1.0 is the XML version that introduced 64-bit block headers, which
-        // vtkio always writes; VTK warns about versions newer than it knows.
-        version: Version::new((1, 0)),
-        byte_order: ByteOrder::LittleEndian,
-        title: String::new(),
-        file_path: None,
-        data: DataSet::inline(PolyDataPiece {
-            points: IOBuffer::F64(flatten(frame.positions)),
-            verts: topo(cells.verts, vert_ends),
-            lines: topo(cells.line_connectivity, cells.line_ends),
-            polys: None,
-            strips: None,
-            data: Attributes {
-                point: point_data,
-                cell: cell_data,
-            },
-        }),
-    }
 }
 
 /// Path of `file` relative to `dir` when it lies lexically below it,
@@ -480,6 +535,112 @@ mod tests {
                 intact: None,
                 extra: &[],
             }
+        }
+    }
+
+    use vtkio::model::{
+        Attribute, Attributes, ByteOrder, DataSet, ElementType, IOBuffer, PolyDataPiece, Version,
+        VertexNumbers, Vtk,
+    };
+
+    fn flatten(v: &[Vector3<f64>]) -> Vec<f64> {
+        v.iter().flat_map(|p| [p.x, p.y, p.z]).collect()
+    }
+
+    /// The frame as vtkio's model, whose writer the streamed one must match byte for byte.
+    fn build_polydata(cells: Cells, frame: &VtkFrame) -> Vtk {
+        let topo = |connectivity: Vec<u64>, offsets: Vec<u64>| {
+            (!offsets.is_empty()).then_some(VertexNumbers::XML {
+                connectivity,
+                offsets,
+            })
+        };
+        let vert_ends = (1..=cells.verts.len() as u64).collect();
+        let kind: Vec<u8> = cells.kind.iter().map(|&k| k as u8).collect();
+
+        let mut point_data = vec![
+            // Marking displacement as the active vector lets ParaView's
+            // "Warp By Vector" and glyph filters pick it without configuration.
+            Attribute::DataArray(vtkio::model::DataArray {
+                name: "displacement".into(),
+                elem: ElementType::Vectors,
+                data: IOBuffer::F64(flatten(frame.displacement)),
+            }),
+            Attribute::generic("velocity", 3).with_data(flatten(frame.velocity)),
+            Attribute::generic("force", 3).with_data(flatten(frame.force)),
+            Attribute::scalars("damage", 1).with_data(frame.damage.to_vec()),
+            Attribute::generic("fibre", 1).with_data(frame.fibre.to_vec()),
+        ];
+        point_data.extend(
+            frame
+                .extra
+                .iter()
+                .map(|(name, v)| Attribute::scalars(name.as_str(), 1).with_data(v.clone())),
+        );
+        let cell_data = vec![
+            Attribute::generic("fibre", 1).with_data(cells.fibre),
+            Attribute::generic("kind", 1).with_data(kind),
+        ];
+
+        Vtk {
+            // 1.0 is the XML version that introduced 64-bit block headers, which
+            // vtkio always writes; VTK warns about versions newer than it knows.
+            version: Version::new((1, 0)),
+            byte_order: ByteOrder::LittleEndian,
+            title: String::new(),
+            file_path: None,
+            data: DataSet::inline(PolyDataPiece {
+                points: IOBuffer::F64(flatten(frame.positions)),
+                verts: topo(cells.verts, vert_ends),
+                lines: topo(cells.line_connectivity, cells.line_ends),
+                polys: None,
+                strips: None,
+                data: Attributes {
+                    point: point_data,
+                    cell: cell_data,
+                },
+            }),
+        }
+    }
+
+    /// The streamed writer gives vtkio's bytes for the same frame: whole fibres, broken ones
+    /// (vertices), crosslinks, extra scalars, and an empty network.
+    #[test]
+    fn streamed_frame_is_vtkio_byte_for_byte() {
+        let offsets = [0, 3, 4, 6, 6, 11];
+        let d = Data::new(&offsets);
+        let next: Vec<bool> = (0..11).map(|i| i % 4 != 1).collect();
+        let xl = [(0u32, 7u32), (9, 2)];
+        let extra = vec![(
+            "bending_zJ".to_string(),
+            (0..11).map(|i| i as f64 * 0.1).collect(),
+        )];
+        let empty = Data::new(&[0]);
+        let cases: Vec<(Vec<usize>, VtkFrame)> = vec![
+            (offsets.to_vec(), d.frame()),
+            (
+                offsets.to_vec(),
+                VtkFrame {
+                    intact: Some(Intact {
+                        next_intact: &next,
+                        crosslinks: &xl,
+                    }),
+                    extra: &extra,
+                    ..d.frame()
+                },
+            ),
+            (vec![0], empty.frame()),
+        ];
+        for (offsets, frame) in cases {
+            let cells = intact_cells(&offsets, frame.fibre, frame.intact.as_ref()).unwrap();
+            let mut streamed = Vec::new();
+            write_polydata(&mut streamed, &cells, &frame).unwrap();
+            let mut want = Vec::new();
+            build_polydata(cells, &frame).write_xml(&mut want).unwrap();
+            assert_eq!(
+                String::from_utf8(streamed).unwrap(),
+                String::from_utf8(want).unwrap()
+            );
         }
     }
 
