@@ -29,6 +29,8 @@ pub struct LjLaw {
     shift: f64,
     core_de: f64,
     core_e: f64,
+    /// r² beyond which the pair stiffness d²w/dr² is negative (see [`Self::stiff_reach2`]).
+    stiff2: f64,
 }
 
 impl LjLaw {
@@ -49,7 +51,14 @@ impl LjLaw {
             shift: 0.0,
             core_de: 0.0,
             core_e: 0.0,
+            stiff2: f64::INFINITY,
         };
+        let (c12, c6) = (law.c12, law.c6);
+        if c12 > 0.0 && c6 > 0.0 {
+            // The inflection r⁶ = 156 c12 / (42 c6), widened by 1e-9 in r²: there the
+            // curvature's bracket is −1e-7 of its terms, far beyond their rounding.
+            law.stiff2 = (156.0 * c12 / (42.0 * c6)).cbrt() * (1.0 + 1e-9);
+        }
         if shift {
             law.shift = law.raw_energy(cutoff);
         }
@@ -117,6 +126,14 @@ impl LjLaw {
             let ir6 = ir.powi(6);
             (156.0 * self.c12 * ir6 - 42.0 * self.c6) * ir6 * ir * ir
         }
+    }
+
+    /// r² beyond which [`Self::curvature`] is negative (past the law's inflection, with a
+    /// margin) at every r: a sum of the curvature's positive part may pass those pairs over
+    /// before the square root, to the same bits. Infinite when the law has no inflection.
+    #[inline]
+    pub fn stiff_reach2(&self) -> f64 {
+        self.stiff2
     }
 
     /// Largest pair stiffness per V² on [r_core, cutoff] (at r_core, or at the LJ minimum of
@@ -201,5 +218,36 @@ mod tests {
         let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 2.5, 0.0, true);
         assert!(law.energy(2.5).abs() < 1e-15);
         assert_eq!(law.energy(2.5 + 1e-9), 0.0);
+    }
+
+    /// Every r whose curvature is positive lies inside stiff_reach2, for strong and weak laws
+    /// with and without a core; just past the inflection the curvature is negative, and a law
+    /// without attraction has no inflection.
+    #[test]
+    fn curvature_is_negative_past_the_stiff_reach() {
+        for (alpha, beta, a, strength, core) in [
+            (1.0, 1.0, 1.1, 1.0, 0.0),
+            (1.0, 1.0, 1.1, 1.0, 1.0),
+            (3.7, 0.2, 0.9, 1e3, 0.5),
+            (0.01, 5.0, 1.4, 1e-4, 0.0),
+        ] {
+            let law = LjLaw::new(alpha, beta, a, strength, 50.0, core, false);
+            let reach2 = law.stiff_reach2();
+            assert!(reach2.is_finite());
+            let mut kept = 0;
+            for k in 1..200_000 {
+                let r = 0.05 * a + k as f64 * 1e-4 * a;
+                if law.curvature(r) > 0.0 {
+                    assert!(r * r <= reach2, "r = {r}: positive curvature past {reach2}");
+                    kept += 1;
+                }
+            }
+            assert!(kept > 0);
+            let r_infl = reach2.sqrt();
+            assert!(law.curvature(r_infl * (1.0 + 1e-8)) < 0.0);
+            assert!(law.curvature(r_infl * (1.0 - 1e-6)) > 0.0 || r_infl * (1.0 - 1e-6) < core);
+        }
+        let repulsive = LjLaw::new(1.0, 0.0, 1.1, 1.0, 3.0, 0.0, false);
+        assert_eq!(repulsive.stiff_reach2(), f64::INFINITY);
     }
 }

@@ -486,7 +486,7 @@ impl Vdw {
         self.x_build.extend_from_slice(x);
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
-        self.cross = cross_pairs(&self.side, pairs.iter().flatten().copied());
+        self.cross = cross_pairs_of_parts(&self.side, &pairs);
         self.rebuilds += 1;
     }
 
@@ -635,11 +635,12 @@ impl Vdw {
         }
     }
 
-    /// Node i's share of the stiffness (pN/nm): its listed pairs' curvature. Pairs beyond the
-    /// cut-off have none: they are passed over before the square root (with a margin, so
-    /// that the law alone decides at the cut-off).
+    /// Node i's share of the stiffness (pN/nm): its listed pairs' curvature where positive.
+    /// Pairs beyond the cut-off have none, nor those past the law's inflection (most of a
+    /// list): they are passed over before the square root (with margins, so that the law
+    /// alone decides near either radius, and the sum has the same bits).
     fn node_stiffness(&self, x: &[Vector3<f64>], ctx: &Ctx, i: usize) -> f64 {
-        let far2 = self.law.cutoff * self.law.cutoff * (1.0 + 1e-12);
+        let far2 = (self.law.cutoff * self.law.cutoff * (1.0 + 1e-12)).min(self.law.stiff_reach2());
         let xi = x[i];
         let mut sum = 0.0;
         for (j, _) in self.row(i) {
@@ -919,14 +920,21 @@ impl Effect for Vdw {
         true
     }
 
+    /// Pairs beyond the cut-off hold no energy: passed over before the square root (with a
+    /// margin, so that the law alone decides at the cut-off, and the sum has the same bits).
     fn energy(&self, x: &[Vector3<f64>], ctx: &Ctx) -> f64 {
+        let far2 = self.law.cutoff * self.law.cutoff * (1.0 + 1e-12);
         0.5 * super::det_sum(x.len(), |i| {
             let mut e = 0.0;
             for (j, tag) in self.row(i) {
                 if !self.active(tag, ctx.breaks) {
                     continue;
                 }
-                e += self.law.energy((x[j] - x[i]).norm()) * ctx.volume[i] * ctx.volume[j];
+                let r2 = (x[j] - x[i]).norm_squared();
+                if r2 > far2 {
+                    continue; // (a non-finite distance goes on to the law, and shows)
+                }
+                e += self.law.energy(r2.sqrt()) * ctx.volume[i] * ctx.volume[j];
             }
             e
         })
@@ -1178,8 +1186,39 @@ pub fn adhesion_per_length(law: &LjLaw, v: f64, spacing: f64) -> f64 {
 /// The pairs across the cut planes, from the list's pairs (each once, either way round), with
 /// `side` each node's side of the planes: per plane, (i on the negative side, j on the
 /// positive side, tag) in the rows' order (i increasing; within a row the untagged pairs,
-/// then the tagged, each in increasing j).
+/// then the tagged, each in increasing j). The order is a sort on keys unique to a pair, so
+/// it does not depend on the order the pairs come in.
 fn cross_pairs(
+    side: &[[bool; 2]],
+    pairs: impl Iterator<Item = (u32, u32, u32)>,
+) -> [Vec<(u32, u32, u32)>; 2] {
+    crossing_pairs(side, pairs).map(|mut c| {
+        c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
+        c
+    })
+}
+
+/// [`cross_pairs`] of the parts of a full build, each part's crossings found in parallel.
+fn cross_pairs_of_parts(
+    side: &[[bool; 2]],
+    parts: &[Vec<(u32, u32, u32)>],
+) -> [Vec<(u32, u32, u32)>; 2] {
+    let found: Vec<[Vec<(u32, u32, u32)>; 2]> = parts
+        .par_iter()
+        .map(|part| crossing_pairs(side, part.iter().copied()))
+        .collect();
+    [0, 1].map(|plane| {
+        let mut c: Vec<(u32, u32, u32)> = found
+            .iter()
+            .flat_map(|f| f[plane].iter().copied())
+            .collect();
+        c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
+        c
+    })
+}
+
+/// The pairs that cross each plane, oriented (negative side first), in the order met.
+fn crossing_pairs(
     side: &[[bool; 2]],
     pairs: impl Iterator<Item = (u32, u32, u32)>,
 ) -> [Vec<(u32, u32, u32)>; 2] {
@@ -1191,9 +1230,6 @@ fn cross_pairs(
                 c.push(if si[plane] { (i, j, t) } else { (j, i, t) });
             }
         }
-    }
-    for c in &mut cross {
-        c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
     }
     cross
 }
@@ -1271,6 +1307,30 @@ mod tests {
                 .collect();
             assert!(want.len() > 100, "{} pairs only", want.len());
             assert_eq!(v.pairs(), want, "thickness {thickness}");
+            // The pairs across the cut planes, found in parallel over the build's parts: the
+            // brute-force pairs that cross, negative side first, in increasing (i, j).
+            for plane in 0..2 {
+                let neg = |i: u32| net.x0[i as usize][plane] < 0.0;
+                let mut cross: Vec<(u32, u32, u32)> = want
+                    .iter()
+                    .filter(|&&(i, j)| neg(i) != neg(j))
+                    .map(|&(i, j)| {
+                        if neg(i) {
+                            (i, j, UNTAGGED)
+                        } else {
+                            (j, i, UNTAGGED)
+                        }
+                    })
+                    .collect();
+                cross.sort_unstable();
+                if thickness < 10.0 {
+                    assert!(cross.len() > 40, "{} crossing pairs only", cross.len());
+                }
+                assert_eq!(
+                    v.cross[plane], cross,
+                    "plane {plane}, thickness {thickness}"
+                );
+            }
         }
     }
 
