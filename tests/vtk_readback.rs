@@ -21,7 +21,7 @@ const OFFSETS: [usize; 4] = [0, 5, 6, 13];
 struct Frame {
     time: f64,
     pos: Vec<Vector3<f64>>,
-    disp: Vec<Vector3<f64>>,
+    reference: Vec<Vector3<f64>>,
     vel: Vec<Vector3<f64>>,
     force: Vec<Vector3<f64>>,
     damage: Vec<f64>,
@@ -54,7 +54,7 @@ impl Frame {
         Frame {
             time: 0.1 + step as f64 / 3.0,
             pos: field(0.5),
-            disp: field(1.0 / 7.0),
+            reference: field(1.0 / 7.0),
             vel: field(2f64.sqrt()),
             force: field(1e-9),
             damage: (0..n)
@@ -68,7 +68,7 @@ impl Frame {
         VtkFrame {
             time: self.time,
             positions: &self.pos,
-            displacement: &self.disp,
+            reference: &self.reference,
             velocity: &self.vel,
             force: &self.force,
             damage: &self.damage,
@@ -179,7 +179,13 @@ fn check_dataset(ds: &Value, f: &Frame, file: &Path) {
         names,
         ["damage", "displacement", "fibre", "force", "velocity"]
     );
-    assert_f64_array(&pa["displacement"], "displacement", 3, &flat(&f.disp));
+    let disp: Vec<Vector3<f64>> = f
+        .pos
+        .iter()
+        .zip(&f.reference)
+        .map(|(x, x0)| x - x0)
+        .collect();
+    assert_f64_array(&pa["displacement"], "displacement", 3, &flat(&disp));
     assert_f64_array(&pa["velocity"], "velocity", 3, &flat(&f.vel));
     assert_f64_array(&pa["force"], "force", 3, &flat(&f.force));
     assert_f64_array(&pa["damage"], "damage", 1, &f.damage);

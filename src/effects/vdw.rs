@@ -300,6 +300,9 @@ pub struct Vdw {
     cells: Option<CellList>,
     /// Pairs (i on the negative side, j on the positive side, tag) across x = 0 and y = 0.
     cross: [Vec<(u32, u32, u32)>; 2],
+    /// The cut force's pair forces, computed in parallel and kept between steps (so the
+    /// memory is not asked for again every step), then summed in the list's order.
+    cut_pair_forces: std::sync::Mutex<Vec<Vector3<f64>>>,
     /// Per node, the position where its row was last searched (see [`Vdw::upkeep`]).
     x_ref: Vec<Vector3<f64>>,
     /// Rows searched again between full builds.
@@ -338,6 +341,7 @@ impl Vdw {
             cells: None,
             x_ref: Vec::new(),
             cross: [Vec::new(), Vec::new()],
+            cut_pair_forces: Default::default(),
             updates: 0,
             changed: Vec::new(),
             mark: Vec::new(),
@@ -666,8 +670,7 @@ impl Vdw {
                 .filter(move |&(j, _)| j > i)
                 .map(move |(j, t)| (i as u32, j as u32, t))
         });
-        let cross = cross_pairs(&self.side, rows);
-        self.cross = cross;
+        self.cross = cross_pairs(&self.side, rows);
     }
 
     /// Node i's pairs across cut plane `plane` (i on its negative side), in its row's order.
@@ -944,14 +947,32 @@ impl Effect for Vdw {
         self.switched_on
     }
 
+    /// The pairs' forces summed one after another in the list's order, the same bits for any
+    /// number of threads; with many pairs the forces themselves are found in parallel first
+    /// (a pair that does not act gives +0, which leaves the sum's bits as skipping it would:
+    /// the sum starts at +0 and can never be −0).
     fn cut_force(&self, x: &[Vector3<f64>], ctx: &Ctx, plane: usize) -> Vector3<f64> {
-        let mut f = Vector3::zeros();
-        for &(i, j, t) in &self.cross[plane] {
+        let pairs = &self.cross[plane];
+        let force = |&(i, j, t): &(u32, u32, u32)| {
             if self.active(t, ctx.breaks) {
-                f += self.pair_force(x, ctx.volume, i as usize, j as usize);
+                self.pair_force(x, ctx.volume, i as usize, j as usize)
+            } else {
+                Vector3::zeros()
             }
+        };
+        if pairs.len() < CUT_PAIRS_IN_PARALLEL || rayon::current_num_threads() == 1 {
+            return pairs.iter().fold(Vector3::zeros(), |f, p| f + force(p));
         }
-        f
+        let mut buf = self
+            .cut_pair_forces
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        pairs
+            .par_iter()
+            .with_min_len(MIN_LEN)
+            .map(force)
+            .collect_into_vec(&mut buf);
+        buf.iter().fold(Vector3::zeros(), |f, p| f + p)
     }
 
     fn counter_columns(&self) -> &'static [&'static str] {
@@ -1179,10 +1200,6 @@ pub fn adhesion_per_length(law: &LjLaw, v: f64, spacing: f64) -> f64 {
     -best / spacing
 }
 
-/// Merges two (largest, second largest) pairs of squared displacements.
-/// The tag a pair of different fibres gets in the list (None: never listed), by the scene's
-/// rule for crosslinked pairs.
-#[inline]
 /// The pairs across the cut planes, from the list's pairs (each once, either way round), with
 /// `side` each node's side of the planes: per plane, (i on the negative side, j on the
 /// positive side, tag) in the rows' order (i increasing; within a row the untagged pairs,
@@ -1192,10 +1209,7 @@ fn cross_pairs(
     side: &[[bool; 2]],
     pairs: impl Iterator<Item = (u32, u32, u32)>,
 ) -> [Vec<(u32, u32, u32)>; 2] {
-    crossing_pairs(side, pairs).map(|mut c| {
-        c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
-        c
-    })
+    crossing_pairs(side, pairs).map(sort_cross)
 }
 
 /// [`cross_pairs`] of the parts of a full build, each part's crossings found in parallel.
@@ -1208,13 +1222,20 @@ fn cross_pairs_of_parts(
         .map(|part| crossing_pairs(side, part.iter().copied()))
         .collect();
     [0, 1].map(|plane| {
-        let mut c: Vec<(u32, u32, u32)> = found
-            .iter()
-            .flat_map(|f| f[plane].iter().copied())
-            .collect();
-        c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
-        c
+        sort_cross(
+            found
+                .iter()
+                .flat_map(|f| f[plane].iter().copied())
+                .collect(),
+        )
     })
+}
+
+/// Puts one plane's crossing pairs in the rows' order: i increasing, within a row the
+/// untagged pairs before the tagged, each in increasing j.
+fn sort_cross(mut c: Vec<(u32, u32, u32)>) -> Vec<(u32, u32, u32)> {
+    c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
+    c
 }
 
 /// The pairs that cross each plane, oriented (negative side first), in the order met.
@@ -1234,6 +1255,9 @@ fn crossing_pairs(
     cross
 }
 
+/// The tag a pair of different fibres gets in the list (None: never listed), by the scene's
+/// rule for crosslinked pairs.
+#[inline]
 fn keep(xl: &Crosslinked, rule: BondedPairs, tags: bool, i: usize, j: u32) -> Option<u32> {
     match (xl.bond(i, j), rule) {
         (None, _) | (Some(_), BondedPairs::Include) => Some(UNTAGGED),
@@ -1263,6 +1287,9 @@ enum Upkeep {
 /// A full build instead of searching rows again once more than one node in this many (plus
 /// 16) needs it.
 const MOVERS_PER_BUILD: usize = 64;
+
+/// Pairs across a cut plane from which their forces are found in parallel.
+const CUT_PAIRS_IN_PARALLEL: usize = 4096;
 
 #[cfg(test)]
 mod tests {
@@ -1330,6 +1357,55 @@ mod tests {
                     v.cross[plane], cross,
                     "plane {plane}, thickness {thickness}"
                 );
+            }
+        }
+    }
+
+    /// The cut force over many crossing pairs (their forces found in parallel) has the bits
+    /// of the pairs' forces summed one after another in the list's order, for any number of
+    /// threads.
+    #[test]
+    fn cut_force_is_the_serial_sum_for_any_threads() {
+        use rand::{Rng, SeedableRng};
+        let net = network(40.0, 20.0, 150, 30.0, 21);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let x: Vec<Vector3<f64>> = net
+            .x0
+            .iter()
+            .map(|p| p + Vector3::from_fn(|_, _| rng.gen_range(-0.2..0.2)))
+            .collect();
+        let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
+        let mut v = Vdw::new(law, 0.7, BondedPairs::Include, &net.x0);
+        let topo = Topology::empty(net.nodes(), vec![]);
+        v.rebuild(&x, &net.fibre, &topo, false);
+        let volume: Vec<f64> = (0..net.nodes())
+            .map(|i| 1.0 + 0.01 * (i % 7) as f64)
+            .collect();
+        let ctx = Ctx {
+            net: &net,
+            volume: &volume,
+            mass: &volume,
+            topo: &topo,
+            breaks: None,
+            motion: None,
+        };
+        for plane in 0..2 {
+            let pairs = &v.cross[plane];
+            assert!(
+                pairs.len() > CUT_PAIRS_IN_PARALLEL,
+                "{} pairs only",
+                pairs.len()
+            );
+            let mut want = Vector3::zeros();
+            for &(i, j, _) in pairs {
+                want += v.pair_force(&x, &volume, i as usize, j as usize);
+            }
+            assert!(want.norm() > 0.0);
+            for threads in [1, 2, 3] {
+                let got = crate::integrate::with_threads(threads, || v.cut_force(&x, &ctx, plane))
+                    .expect("a pool");
+                let bits = |f: Vector3<f64>| f.map(f64::to_bits);
+                assert_eq!(bits(got), bits(want), "plane {plane}, {threads} threads");
             }
         }
     }

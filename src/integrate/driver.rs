@@ -328,7 +328,6 @@ impl Writer {
 /// Writes the current state of a simulation as one `.vtp`.
 pub fn write_frame(sim: &Simulation, path: &Path) -> Result<()> {
     let m = &sim.model;
-    let disp = sim.displacement();
     let damage = m.damage();
     let ctx = m.ctx();
     let extra: Vec<(String, Vec<f64>)> = m
@@ -340,7 +339,7 @@ pub fn write_frame(sim: &Simulation, path: &Path) -> Result<()> {
     let frame = vtk::VtkFrame {
         time: sim.state.t,
         positions: &sim.state.x,
-        displacement: &disp,
+        reference: &m.net.x0,
         velocity: &sim.state.v,
         force: &sim.state.f,
         damage: &damage,

@@ -624,16 +624,6 @@ impl Simulation {
             ];
         }
     }
-
-    /// Displacement of every node from its reference position.
-    pub fn displacement(&self) -> Vec<Vector3<f64>> {
-        self.state
-            .x
-            .iter()
-            .zip(&self.model.net.x0)
-            .map(|(x, x0)| x - x0)
-            .collect()
-    }
 }
 
 /// Runs a closure in a rayon pool of `threads` threads (0 = rayon's default).

@@ -41,8 +41,9 @@ pub struct VtkFrame<'a> {
     pub time: f64,
     /// Current positions, nm.
     pub positions: &'a [Vector3<f64>],
-    /// Displacement from the reference configuration, nm.
-    pub displacement: &'a [Vector3<f64>],
+    /// Reference positions, nm: the frame's `displacement` is `positions − reference`,
+    /// computed as it is written (never held as an array of its own).
+    pub reference: &'a [Vector3<f64>],
     /// Velocity, nm/ns.
     pub velocity: &'a [Vector3<f64>],
     /// Total force, pN.
@@ -214,8 +215,8 @@ pub fn write_vtp(path: &Path, fibre_offsets: &[usize], frame: &VtkFrame) -> crat
         .map_err(|r| invalid(path, r))?;
     // Streamed to the file, each array encoded as it is written: a frame of a large network
     // is never held a second time in memory (vtkio's writer builds the whole document first,
-    // every array copied, then base64-encoded, then serialised: about 0.7 KiB per node at
-    // the peak of a 10⁶-node run).
+    // every array copied, then base64-encoded, then serialised: it took the peak of a
+    // 10⁶-node run with frames from 1.01 to 1.90 KiB per node).
     crate::io::atomic::write_with(path, |w| {
         write_polydata(w, &cells, frame).map_err(|e| crate::error::Error::io(path, e))
     })
@@ -303,7 +304,9 @@ fn write_polydata(w: &mut dyn Write, cells: &Cells, frame: &VtkFrame) -> std::io
     // Marking displacement as the active vector lets ParaView's "Warp By Vector" and glyph
     // filters pick it without configuration; damage is the active scalar.
     w.write_all(b"<PointData Scalars=\"damage\" Vectors=\"displacement\">")?;
-    data_array(w, Some("displacement"), 3, xyz(frame.displacement))?;
+    let displacement =
+        (0..3 * n).map(|k| frame.positions[k / 3][k % 3] - frame.reference[k / 3][k % 3]);
+    data_array(w, Some("displacement"), 3, displacement)?;
     data_array(w, Some("velocity"), 3, xyz(frame.velocity))?;
     data_array(w, Some("force"), 3, xyz(frame.force))?;
     data_array(w, Some("damage"), 1, frame.damage.iter().copied())?;
@@ -384,7 +387,7 @@ fn invalid(path: &Path, reason: String) -> VtkError {
 fn validate(path: &Path, offsets: &[usize], frame: &VtkFrame) -> Result<(), VtkError> {
     let n = frame.positions.len();
     let lengths = [
-        ("displacement", frame.displacement.len()),
+        ("reference", frame.reference.len()),
         ("velocity", frame.velocity.len()),
         ("force", frame.force.len()),
         ("damage", frame.damage.len()),
@@ -490,7 +493,7 @@ mod tests {
 
     struct Data {
         pos: Vec<Vector3<f64>>,
-        disp: Vec<Vector3<f64>>,
+        reference: Vec<Vector3<f64>>,
         vel: Vec<Vector3<f64>>,
         force: Vec<Vector3<f64>>,
         damage: Vec<f64>,
@@ -515,7 +518,7 @@ mod tests {
                 .collect();
             Data {
                 pos: v(0.1),
-                disp: v(0.2),
+                reference: v(0.2),
                 vel: v(0.3),
                 force: v(0.4),
                 damage: (0..n).map(|i| (i as f64 * 0.37).fract()).collect(),
@@ -527,7 +530,7 @@ mod tests {
             VtkFrame {
                 time: 0.25,
                 positions: &self.pos,
-                displacement: &self.disp,
+                reference: &self.reference,
                 velocity: &self.vel,
                 force: &self.force,
                 damage: &self.damage,
@@ -564,7 +567,17 @@ mod tests {
             Attribute::DataArray(vtkio::model::DataArray {
                 name: "displacement".into(),
                 elem: ElementType::Vectors,
-                data: IOBuffer::F64(flatten(frame.displacement)),
+                data: IOBuffer::F64(
+                    frame
+                        .positions
+                        .iter()
+                        .zip(frame.reference)
+                        .flat_map(|(x, x0)| {
+                            let u = x - x0;
+                            [u.x, u.y, u.z]
+                        })
+                        .collect(),
+                ),
             }),
             Attribute::generic("velocity", 3).with_data(flatten(frame.velocity)),
             Attribute::generic("force", 3).with_data(flatten(frame.force)),

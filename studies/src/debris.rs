@@ -293,11 +293,11 @@ mod tests {
     /// along each fibre intact where `joined`, and `crosslinks` intact.
     fn frame(dir: &Path, fibres: &[Fibre], crosslinks: &[(u32, u32)]) -> std::path::PathBuf {
         let mut offsets = vec![0];
-        let (mut x, mut u, mut fibre, mut next) = (vec![], vec![], vec![], vec![]);
+        let (mut x, mut reference, mut fibre, mut next) = (vec![], vec![], vec![], vec![]);
         for (k, (x0, now, joined)) in fibres.iter().enumerate() {
             for (a, b) in x0.iter().zip(now) {
                 x.push(Vector3::from(*b));
-                u.push(Vector3::from(*b) - Vector3::from(*a));
+                reference.push(Vector3::from(*a));
                 fibre.push(k as u32);
                 next.push(*joined);
             }
@@ -311,7 +311,7 @@ mod tests {
             &VtkFrame {
                 time: 1.0,
                 positions: &x,
-                displacement: &u,
+                reference: &reference,
                 velocity: &zero,
                 force: &zero,
                 damage: &vec![0.0; x.len()],

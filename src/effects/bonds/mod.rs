@@ -458,14 +458,14 @@ impl Bonds {
     }
 }
 
-/// Bonds crossing plane `k` (x = 0 or y = 0 by reference position) with the sign of their
-/// force on the node on the negative side.
 /// Effective length ℓ = max(|ξ|, floor) of a bond of reference length `r0` (nm).
 #[inline]
 fn effective_length(r0: f64, floor: f64) -> f64 {
     r0.max(floor)
 }
 
+/// Bonds crossing plane `k` (x = 0 or y = 0 by reference position) with the sign of their
+/// force on the node on the negative side.
 fn crossing(topo: &Topology, x0: &[Vector3<f64>], k: usize) -> Vec<(u32, f64)> {
     topo.pairs
         .iter()
