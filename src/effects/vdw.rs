@@ -950,7 +950,9 @@ impl Effect for Vdw {
     /// The pairs' forces summed one after another in the list's order, the same bits for any
     /// number of threads; with many pairs the forces themselves are found in parallel first
     /// (a pair that does not act gives +0, which leaves the sum's bits as skipping it would:
-    /// the sum starts at +0 and can never be −0).
+    /// the sum starts at +0 and can never be −0). The buffer for them is only tried: a call
+    /// made while another holds it (two planes at once, or a task this thread took up while
+    /// waiting inside the parallel part) sums serially, to the same bits, and never waits.
     fn cut_force(&self, x: &[Vector3<f64>], ctx: &Ctx, plane: usize) -> Vector3<f64> {
         let pairs = &self.cross[plane];
         let force = |&(i, j, t): &(u32, u32, u32)| {
@@ -960,13 +962,15 @@ impl Effect for Vdw {
                 Vector3::zeros()
             }
         };
+        let serial = || pairs.iter().fold(Vector3::zeros(), |f, p| f + force(p));
         if pairs.len() < CUT_PAIRS_IN_PARALLEL || rayon::current_num_threads() == 1 {
-            return pairs.iter().fold(Vector3::zeros(), |f, p| f + force(p));
+            return serial();
         }
-        let mut buf = self
-            .cut_pair_forces
-            .lock()
-            .unwrap_or_else(|e| e.into_inner());
+        let mut buf = match self.cut_pair_forces.try_lock() {
+            Ok(buf) => buf,
+            Err(std::sync::TryLockError::Poisoned(e)) => e.into_inner(),
+            Err(std::sync::TryLockError::WouldBlock) => return serial(),
+        };
         pairs
             .par_iter()
             .with_min_len(MIN_LEN)
@@ -1363,7 +1367,7 @@ mod tests {
 
     /// The cut force over many crossing pairs (their forces found in parallel) has the bits
     /// of the pairs' forces summed one after another in the list's order, for any number of
-    /// threads.
+    /// threads, with its buffer held elsewhere, and for both planes asked at once.
     #[test]
     fn cut_force_is_the_serial_sum_for_any_threads() {
         use rand::{Rng, SeedableRng};
@@ -1401,12 +1405,44 @@ mod tests {
                 want += v.pair_force(&x, &volume, i as usize, j as usize);
             }
             assert!(want.norm() > 0.0);
+            let bits = |f: Vector3<f64>| f.map(f64::to_bits);
             for threads in [1, 2, 3] {
                 let got = crate::integrate::with_threads(threads, || v.cut_force(&x, &ctx, plane))
                     .expect("a pool");
-                let bits = |f: Vector3<f64>| f.map(f64::to_bits);
                 assert_eq!(bits(got), bits(want), "plane {plane}, {threads} threads");
             }
+            // With the buffer held (as by a call this thread is inside of), the serial sum,
+            // not a wait that would never end.
+            let held = v.cut_pair_forces.lock().expect("not poisoned");
+            let got = std::thread::scope(|s| {
+                let (tx, rx) = std::sync::mpsc::channel();
+                let (v, x, ctx) = (&v, &x, &ctx);
+                s.spawn(move || {
+                    let f = crate::integrate::with_threads(2, || v.cut_force(x, ctx, plane));
+                    tx.send(f.expect("a pool")).ok();
+                });
+                let got = rx.recv_timeout(std::time::Duration::from_secs(60));
+                drop(held); // lets a waiting call end, so that the scope can
+                got.expect("cut_force waited for its buffer")
+            });
+            assert_eq!(bits(got), bits(want), "plane {plane}, buffer held");
+        }
+        // Both planes at once, from parallel tasks on the same effect.
+        let both = crate::integrate::with_threads(2, || {
+            let (a, b) = rayon::join(|| v.cut_force(&x, &ctx, 0), || v.cut_force(&x, &ctx, 1));
+            [a, b]
+        })
+        .expect("a pool");
+        for (plane, got) in both.iter().enumerate() {
+            let mut want = Vector3::zeros();
+            for &(i, j, _) in &v.cross[plane] {
+                want += v.pair_force(&x, &volume, i as usize, j as usize);
+            }
+            assert_eq!(
+                got.map(f64::to_bits),
+                want.map(f64::to_bits),
+                "plane {plane}"
+            );
         }
     }
 
