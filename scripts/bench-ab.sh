@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# Is a speed change faster, and does it keep the bits? Times whole runs of a scene with the
+# engine at a reference commit and with the working tree's, interleaved so that the machine's
+# drift falls on both, and checks that every run wrote the same files.
+#
+#   scripts/bench-ab.sh REF [SCENE]      # REF: a commit, e.g. HEAD~1; default the built-in S2
+#   ROUNDS=3 THREADS=1 scripts/bench-ab.sh HEAD~1 scenes/s5_uniaxial_vdw.toml
+#
+# Round k runs the reference then the working tree for odd k, the other way round for even k
+# (ROUNDS, default 2: two runs of each). Every run is `perinet run SCENE --out DIR --quiet
+# --threads THREADS` (default 2), the run `perinet bench --run` times; its summary.json gives
+# the wall time and the breakdown by phase. Printed: each run's wall time, the load average
+# at its start and the share of the CPU time the hypervisor stole over it (/proc/stat); then
+# per engine the median of the run and of each phase, and new / reference. The reference is
+# built in a git worktree under target/bench-ab/ (its own target folder), as
+# scripts/agreement.sh does. Exits 1 when a run's history.csv or VTK frames differ from the
+# reference's first run, run.pvd included (scripts/agreement.sh REF then says by how much).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+REF=${1:?usage: scripts/bench-ab.sh REF [SCENE]}
+SCENE=${2:-}
+ROUNDS=${ROUNDS:-2}
+THREADS=${THREADS:-2}
+TARGET=$(realpath -m "${CARGO_TARGET_DIR:-target}")
+WORK=$TARGET/bench-ab
+mkdir -p "$WORK"
+SHA=$(git rev-parse --short "$REF")
+TREE=$WORK/tree-$SHA
+if [ ! -d "$TREE" ]; then
+  git worktree add --detach "$TREE" "$SHA" >/dev/null
+fi
+(cd "$TREE" && CARGO_TARGET_DIR="$WORK/target-$SHA" cargo build --release -q --bin perinet)
+cargo build --release -q --bin perinet
+declare -A BIN=([ref]=$WORK/target-$SHA/release/perinet [new]=$TARGET/release/perinet)
+
+cpu() { awk '/^cpu /{t=0; for (i = 2; i <= 9; i++) t += $i; print t, $9}' /proc/stat; }
+rm -rf "$WORK"/runs && mkdir -p "$WORK"/runs
+echo "reference: $SHA; new: the working tree; ${SCENE:-the built-in S2}, $THREADS threads, $ROUNDS rounds"
+for ((k = 1; k <= ROUNDS; k++)); do
+  order=(ref new)
+  ((k % 2 == 0)) && order=(new ref)
+  for who in "${order[@]}"; do
+    out=$WORK/runs/$who-$k
+    load=$(cut -d' ' -f1 /proc/loadavg)
+    a=$(cpu)
+    # shellcheck disable=SC2086 # SCENE is one path or nothing
+    "${BIN[$who]}" run $SCENE --out "$out" --quiet --threads "$THREADS" >/dev/null
+    b=$(cpu)
+    steal=$(echo "$a $b" | awk '{printf "%.3f", 100 * ($4 - $2) / ($3 - $1)}')
+    echo "$who $k $load $steal" >> "$WORK/runs/log"
+    printf 'round %d %-3s load %5s  stolen %6s %%  ' "$k" "$who" "$load" "$steal"
+    python3 -c 'import json,sys; print("wall %.3f s" % json.load(open(sys.argv[1]))["wall_s"])' \
+      "$out/summary.json"
+  done
+done
+
+same=0
+base=$WORK/runs/ref-1
+for out in "$WORK"/runs/*-*; do
+  [ "$out" = "$base" ] && continue
+  for f in history.csv $(cd "$base" && ls run.pvd vtk/* 2>/dev/null); do
+    if ! cmp -s "$base/$f" "$out/$f"; then
+      echo "differs from ref-1: $(basename "$out")/$f"
+      same=1
+    fi
+  done
+done
+[ "$same" -eq 0 ] && echo "every run's history.csv and VTK frames are ref-1's, byte for byte"
+
+python3 - "$WORK/runs" <<'PY'
+import json, os, statistics, sys
+root = sys.argv[1]
+def phases(s):
+    t = s["timing"]
+    out = {"run": s["wall_s"]}
+    for e in t["effects"]:
+        out[e["name"] + " forces"] = e["forces_s"]
+        out[e["name"] + " upkeep"] = e["upkeep_s"]
+    for k in ["integrate", "measure", "bound", "output", "relax", "other"]:
+        out[k] = t[k + "_s"]
+    return out
+runs = {"ref": [], "new": []}
+for d in sorted(os.listdir(root)):
+    if "-" in d:
+        runs[d.split("-")[0]].append(phases(json.load(open(os.path.join(root, d, "summary.json")))))
+for w in runs:
+    print(f"{w}: engine {json.load(open(os.path.join(root, w + '-1', 'summary.json')))['engine']}")
+med = {w: {k: statistics.median(r[k] for r in rs) for k in rs[0]} for w, rs in runs.items()}
+print(f"{'median (s)':<16}{'reference':>12}{'new':>12}{'new / ref':>12}")
+for k in med["ref"]:
+    a, b = med["ref"][k], med["new"][k]
+    ratio = f"{b / a:12.3f}" if a > 0 else f"{'-':>12}"
+    print(f"{k:<16}{a:12.3f}{b:12.3f}{ratio}")
+PY
+exit $same
