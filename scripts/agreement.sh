@@ -14,18 +14,9 @@ cd "$(dirname "$0")/.."
 REF=${1:?usage: scripts/agreement.sh REF [DURATION_NS]}
 DURATION=${2:-10}
 TOL=${TOL:-1e-9}
-TARGET=$(realpath -m "${CARGO_TARGET_DIR:-target}")
-WORK=$TARGET/agreement
-mkdir -p "$WORK"
-SHA=$(git rev-parse --short "$REF")
-TREE=$WORK/tree-$SHA
-if [ ! -d "$TREE" ]; then
-  git worktree add --detach "$TREE" "$SHA" >/dev/null
-fi
-(cd "$TREE" && CARGO_TARGET_DIR="$WORK/target-$SHA" cargo build --release -q --bin perinet)
-cargo build --release -q --bin perinet
-REF_BIN=$WORK/target-$SHA/release/perinet
-NEW_BIN=$TARGET/release/perinet
+WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/agreement
+. scripts/engines.sh
+build_engines "$REF" "$WORK"
 
 scene=$WORK/scene.toml
 sed -e "s/^duration = .*/duration = $DURATION/" -e 's/^vtk_times = .*/vtk = false/' \

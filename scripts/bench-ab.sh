@@ -12,26 +12,19 @@
 # the wall time and the breakdown by phase. Printed: each run's wall time, the load average
 # at its start and the share of the CPU time the hypervisor stole over it (/proc/stat); then
 # per engine the median of the run and of each phase, and new / reference. The reference is
-# built in a git worktree under target/bench-ab/ (its own target folder), as
-# scripts/agreement.sh does. Exits 1 when a run's history.csv or VTK frames differ from the
-# reference's first run, run.pvd included (scripts/agreement.sh REF then says by how much).
+# built in a git worktree under target/bench-ab/, in its own target folder
+# (scripts/engines.sh). Exits 1 when a run's history.csv, run.pvd or VTK frames differ from
+# the reference's first run (scripts/agreement.sh REF then says by how much).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REF=${1:?usage: scripts/bench-ab.sh REF [SCENE]}
 SCENE=${2:-}
 ROUNDS=${ROUNDS:-2}
 THREADS=${THREADS:-2}
-TARGET=$(realpath -m "${CARGO_TARGET_DIR:-target}")
-WORK=$TARGET/bench-ab
-mkdir -p "$WORK"
-SHA=$(git rev-parse --short "$REF")
-TREE=$WORK/tree-$SHA
-if [ ! -d "$TREE" ]; then
-  git worktree add --detach "$TREE" "$SHA" >/dev/null
-fi
-(cd "$TREE" && CARGO_TARGET_DIR="$WORK/target-$SHA" cargo build --release -q --bin perinet)
-cargo build --release -q --bin perinet
-declare -A BIN=([ref]=$WORK/target-$SHA/release/perinet [new]=$TARGET/release/perinet)
+WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/bench-ab
+. scripts/engines.sh
+build_engines "$REF" "$WORK"
+declare -A BIN=([ref]=$REF_BIN [new]=$NEW_BIN)
 
 cpu() { awk '/^cpu /{t=0; for (i = 2; i <= 9; i++) t += $i; print t, $9}' /proc/stat; }
 rm -rf "$WORK"/runs && mkdir -p "$WORK"/runs
