@@ -40,7 +40,6 @@ for ((k = 1; k <= ROUNDS; k++)); do
     "${BIN[$who]}" run $SCENE --out "$out" --quiet --threads "$THREADS" >/dev/null
     b=$(cpu)
     steal=$(echo "$a $b" | awk '{printf "%.3f", 100 * ($4 - $2) / ($3 - $1)}')
-    echo "$who $k $load $steal" >> "$WORK/runs/log"
     printf 'round %d %-3s load %5s  stolen %6s %%  ' "$k" "$who" "$load" "$steal"
     python3 -c 'import json,sys; print("wall %.3f s" % json.load(open(sys.argv[1]))["wall_s"])' \
       "$out/summary.json"
@@ -74,8 +73,7 @@ def phases(s):
     return out
 runs = {"ref": [], "new": []}
 for d in sorted(os.listdir(root)):
-    if "-" in d:
-        runs[d.split("-")[0]].append(phases(json.load(open(os.path.join(root, d, "summary.json")))))
+    runs[d.split("-")[0]].append(phases(json.load(open(os.path.join(root, d, "summary.json")))))
 for w in runs:
     print(f"{w}: engine {json.load(open(os.path.join(root, w + '-1', 'summary.json')))['engine']}")
 med = {w: {k: statistics.median(r[k] for r in rs) for k in rs[0]} for w, rs in runs.items()}
