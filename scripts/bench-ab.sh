@@ -9,9 +9,9 @@
 # Round k runs the reference then the working tree for odd k, the other way round for even k
 # (ROUNDS, default 2: two runs of each). Every run is `perinet run SCENE --out DIR --quiet
 # --threads THREADS` (default 2), the run `perinet bench --run` times; its summary.json gives
-# the wall time and the breakdown by phase. Printed: each run's wall time, the load average
-# at its start and the share of the CPU time the hypervisor stole over it (/proc/stat); then
-# per engine the median of the run and of each phase, and new / reference. The reference is
+# the wall time, the breakdown by phase and the run's own checks. Printed: each run's wall
+# time, its checks, the load average at its start and the share of the CPU time the
+# hypervisor stole over it (/proc/stat); then per engine the median of the run and of each phase, and new / reference. The reference is
 # built in a git worktree under target/bench-ab/, in its own target folder
 # (scripts/engines.sh). Exits 1 when a run's history.csv, run.pvd or VTK frames differ from
 # the reference's first run (scripts/agreement.sh REF then says by how much).
@@ -41,7 +41,8 @@ for ((k = 1; k <= ROUNDS; k++)); do
     b=$(cpu)
     steal=$(echo "$a $b" | awk '{printf "%.3f", 100 * ($4 - $2) / ($3 - $1)}')
     printf 'round %d %-3s load %5s  stolen %6s %%  ' "$k" "$who" "$load" "$steal"
-    python3 -c 'import json,sys; print("wall %.3f s" % json.load(open(sys.argv[1]))["wall_s"])' \
+    python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))
+print("wall %.3f s, checks %s" % (s["wall_s"], "passed" if s["checks"]["valid"] else "FAILED"))' \
       "$out/summary.json"
   done
 done
