@@ -11,10 +11,11 @@
 # --threads THREADS` (default 2), the run `perinet bench --run` times; its summary.json gives
 # the wall time, the breakdown by phase and the run's own checks. Printed: each run's wall
 # time, its checks, the load average at its start and the share of the CPU time the
-# hypervisor stole over it (/proc/stat); then per engine the median of the run and of each phase, and new / reference. The reference is
-# built in a git worktree under target/bench-ab/, in its own target folder
-# (scripts/engines.sh). Exits 1 when a run's history.csv, run.pvd or VTK frames differ from
-# the reference's first run (scripts/agreement.sh REF then says by how much).
+# hypervisor stole over it (/proc/stat); then per engine the median of the run and of each
+# phase, and new / reference. The reference is built in a git worktree under
+# target/bench-ab/, in its own target folder (scripts/engines.sh). Exits 1 when a run's
+# history.csv, run.pvd or VTK frames differ from the reference's first run
+# (scripts/agreement.sh REF then says by how much).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REF=${1:?usage: scripts/bench-ab.sh REF [SCENE]}
