@@ -53,7 +53,8 @@ python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))
 print("engine %s, wall %.1f s (frame-pointer build), checks %s" % (s["engine"], s["wall_s"],
       "passed" if s["checks"]["valid"] else "FAILED"))' "$WORK/run/summary.json"
 
-report() { perf report -i "$WORK/perf.data" --stdio -g none "$@" 2>/dev/null | grep -E '^ +[0-9.]+%'; }
+# (no sample lines, as for a run too short to be sampled, is not an error: the summary says so)
+report() { perf report -i "$WORK/perf.data" --stdio -g none "$@" 2>/dev/null | grep -E '^ +[0-9.]+%' || true; }
 report --no-children --sort pid >"$WORK/threads.txt"
 report --children --sort pid,sym >"$WORK/inclusive.txt"
 report --no-children --sort sym >"$WORK/self.txt"
@@ -67,6 +68,9 @@ threads = []
 for line in open(f"{work}/threads.txt"):
     share, pid = line.split()[:2]
     threads.append((pid, float(share.rstrip("%"))))
+if not threads:
+    print("no samples: the run was too short for perf to sample (raise FREQ or run longer)")
+    sys.exit(0)
 print("samples by thread: " + ", ".join(f"{p} {s:.1f} %" for p, s in threads))
 # The stepping thread: the one whose samples reach the step loop.
 row = re.compile(r"^\s*([0-9.]+)%\s+([0-9.]+)%\s+(\S+)\s+\[.\]\s+(.*)$")
