@@ -24,10 +24,10 @@ ROUNDS=${ROUNDS:-2}
 THREADS=${THREADS:-2}
 WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/bench-ab
 . scripts/engines.sh
+. scripts/load.sh
 build_engines "$REF" "$WORK"
 declare -A BIN=([ref]=$REF_BIN [new]=$NEW_BIN)
 
-cpu() { awk '/^cpu /{t=0; for (i = 2; i <= 9; i++) t += $i; print t, $9}' /proc/stat; }
 rm -rf "$WORK"/runs && mkdir -p "$WORK"/runs
 echo "reference: $SHA; new: the working tree; ${SCENE:-the built-in S2}, $THREADS threads, $ROUNDS rounds"
 for ((k = 1; k <= ROUNDS; k++)); do
@@ -35,13 +35,10 @@ for ((k = 1; k <= ROUNDS; k++)); do
   ((k % 2 == 0)) && order=(new ref)
   for who in "${order[@]}"; do
     out=$WORK/runs/$who-$k
-    load=$(cut -d' ' -f1 /proc/loadavg)
-    a=$(cpu)
+    load_start
     # shellcheck disable=SC2086 # SCENE is one path or nothing
     "${BIN[$who]}" run $SCENE --out "$out" --quiet --threads "$THREADS" >/dev/null
-    b=$(cpu)
-    steal=$(echo "$a $b" | awk '{printf "%.3f", 100 * ($4 - $2) / ($3 - $1)}')
-    printf 'round %d %-3s load %5s  stolen %6s %%  ' "$k" "$who" "$load" "$steal"
+    printf 'round %d %-3s load %5s  stolen %6s %%  ' "$k" "$who" "$LOAD" "$(stolen)"
     python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))
 print("wall %.3f s, checks %s" % (s["wall_s"], "passed" if s["checks"]["valid"] else "FAILED"))' \
       "$out/summary.json"

@@ -24,6 +24,7 @@
 # target/profile/ for `perf report -i target/profile/perf.data`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/load.sh
 SCENE=${1:-}
 THREADS=${THREADS:-2}
 FREQ=${FREQ:-499}
@@ -39,16 +40,12 @@ RUSTFLAGS="-C target-cpu=x86-64-v3 -C force-frame-pointers=yes" CARGO_TARGET_DIR
   cargo build --release -q --bin perinet
 BIN=$WORK/release/perinet
 
-cpu() { awk '/^cpu /{t=0; for (i = 2; i <= 9; i++) t += $i; print t, $9}' /proc/stat; }
 rm -rf "$WORK/run"
-load=$(cut -d' ' -f1 /proc/loadavg)
-a=$(cpu)
+load_start
 # shellcheck disable=SC2086 # SCENE is one path or nothing
 perf record -q -F "$FREQ" --call-graph fp -o "$WORK/perf.data" \
   "$BIN" run $SCENE --out "$WORK/run" --quiet --threads "$THREADS" >/dev/null
-b=$(cpu)
-steal=$(echo "$a $b" | awk '{printf "%.3f", 100 * ($4 - $2) / ($3 - $1)}')
-echo "${SCENE:-the built-in S2}, $THREADS threads, $FREQ samples/s; load $load at the start, $steal % stolen"
+echo "${SCENE:-the built-in S2}, $THREADS threads, $FREQ samples/s; load $LOAD at the start, $(stolen) % stolen"
 python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))
 print("engine %s, wall %.1f s (frame-pointer build), checks %s" % (s["engine"], s["wall_s"],
       "passed" if s["checks"]["valid"] else "FAILED"))' "$WORK/run/summary.json"
