@@ -706,10 +706,14 @@ impl Vdw {
     /// its nodes, the tagged ones apart, each row increasing.
     fn store(&mut self, n: usize, pairs: &[Vec<(u32, u32, u32)>]) {
         let (mut plain, mut tagged) = (vec![0u32; n], vec![0u32; n]);
+        // The tagged pairs (crosslinked, a few) apart, so that their rows are filled from
+        // them alone and not from another pass over every pair.
+        let mut crosslinked = Vec::new();
         for &(i, j, t) in pairs.iter().flatten() {
             let lens = if t == UNTAGGED {
                 &mut plain
             } else {
+                crosslinked.push((i, j, t));
                 &mut tagged
             };
             lens[i as usize] += 1;
@@ -723,8 +727,8 @@ impl Vdw {
             |&j| j,
         );
         self.tagged.fill_pairs(
-            pairs,
-            |&(i, j, t)| (t != UNTAGGED).then_some([(i, (j, t)), (j, (i, t))]),
+            std::slice::from_ref(&crosslinked),
+            |&(i, j, t)| Some([(i, (j, t)), (j, (i, t))]),
             |e| e.0,
         );
     }

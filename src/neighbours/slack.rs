@@ -98,21 +98,31 @@ impl<T: Copy + Default> SlackRows<T> {
         let filled: usize = pieces
             .into_par_iter()
             .map(|(rows, base, data, len)| {
-                let mut count = 0usize;
+                // Each row's next free slot and the end of its room, in this piece's data:
+                // one array to read per entry.
+                let mut slots: Vec<(u32, u32)> = rows
+                    .clone()
+                    .map(|i| {
+                        let s = start[i] - base as u32;
+                        (s, s + cap[i])
+                    })
+                    .collect();
                 for p in parts.iter().flatten() {
                     for (i, item) in ends(p).into_iter().flatten() {
                         let i = i as usize;
                         if rows.contains(&i) {
-                            let k = i - rows.start;
-                            assert!(len[k] < cap[i], "row {i} is full");
-                            data[start[i] as usize - base + len[k] as usize] = item;
-                            len[k] += 1;
-                            count += 1;
+                            let slot = &mut slots[i - rows.start];
+                            assert!(slot.0 < slot.1, "row {i} is full");
+                            data[slot.0 as usize] = item;
+                            slot.0 += 1;
                         }
                     }
                 }
+                let mut count = 0usize;
                 for (k, i) in rows.clone().enumerate() {
                     let s = start[i] as usize - base;
+                    len[k] = slots[k].0 - s as u32;
+                    count += len[k] as usize;
                     data[s..s + len[k] as usize].sort_unstable_by_key(&key);
                 }
                 count
