@@ -1397,19 +1397,25 @@ mod tests {
             breaks: None,
             motion: None,
         };
-        for plane in 0..2 {
-            let pairs = &v.cross[plane];
-            assert!(
-                pairs.len() > CUT_PAIRS_IN_PARALLEL,
-                "{} pairs only",
-                pairs.len()
-            );
-            let mut want = Vector3::zeros();
-            for &(i, j, _) in pairs {
-                want += v.pair_force(&x, &volume, i as usize, j as usize);
-            }
-            assert!(want.norm() > 0.0);
-            let bits = |f: Vector3<f64>| f.map(f64::to_bits);
+        let bits = |f: Vector3<f64>| f.map(f64::to_bits);
+        // Each plane's serial sum in the list's order, the bits every call must give.
+        let want: Vec<Vector3<f64>> = (0..2)
+            .map(|plane| {
+                let pairs = &v.cross[plane];
+                assert!(
+                    pairs.len() > CUT_PAIRS_IN_PARALLEL,
+                    "{} pairs only",
+                    pairs.len()
+                );
+                let mut sum = Vector3::zeros();
+                for &(i, j, _) in pairs {
+                    sum += v.pair_force(&x, &volume, i as usize, j as usize);
+                }
+                assert!(sum.norm() > 0.0);
+                sum
+            })
+            .collect();
+        for (plane, &want) in want.iter().enumerate() {
             for threads in [1, 2, 3] {
                 let got = crate::integrate::with_threads(threads, || v.cut_force(&x, &ctx, plane))
                     .expect("a pool");
@@ -1437,16 +1443,8 @@ mod tests {
             [a, b]
         })
         .expect("a pool");
-        for (plane, got) in both.iter().enumerate() {
-            let mut want = Vector3::zeros();
-            for &(i, j, _) in &v.cross[plane] {
-                want += v.pair_force(&x, &volume, i as usize, j as usize);
-            }
-            assert_eq!(
-                got.map(f64::to_bits),
-                want.map(f64::to_bits),
-                "plane {plane}"
-            );
+        for (plane, got) in both.into_iter().enumerate() {
+            assert_eq!(bits(got), bits(want[plane]), "plane {plane}, both at once");
         }
     }
 
