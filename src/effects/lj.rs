@@ -101,9 +101,22 @@ impl LjLaw {
         if r2 < self.r_core * self.r_core {
             return self.core_de / r2.sqrt();
         }
+        self.lj_de_dr_over_r(r2)
+    }
+
+    /// The LJ part of [`Self::de_dr_over_r`] (no cut-off, no core): with no branch, for the
+    /// kernel's blocks of pairs that the compiler vectorises.
+    #[inline(always)]
+    pub fn lj_de_dr_over_r(&self, r2: f64) -> f64 {
         let ir2 = 1.0 / r2;
         let ir6 = ir2 * ir2 * ir2;
         (-12.0 * self.c12 * ir6 + 6.0 * self.c6) * ir6 * ir2
+    }
+
+    /// Squared cut-off and squared core radius (nm²).
+    #[inline(always)]
+    pub fn reach2(&self) -> (f64, f64) {
+        (self.cutoff * self.cutoff, self.r_core * self.r_core)
     }
 
     /// w(r) per unit volume squared (zJ per nm⁶ of V²); zero beyond the cut-off.

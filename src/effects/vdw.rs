@@ -788,10 +788,15 @@ impl Vdw {
     }
 
     /// Every node sums its own pairs (a full list): no scatter, the same bits for any number
-    /// of threads. The pairs that always act come first, in a loop without branches when
-    /// every node has the same volume.
+    /// of threads. The pairs that always act come first; when every node has the same volume
+    /// they are taken [`BLOCK`] at a time: the law evaluated for the whole block in one loop
+    /// without branches, which the compiler vectorises (padding and pairs beyond the cut-off
+    /// given 0 after; a block with a pair in the core, or coincident, redone pair by pair),
+    /// then summed in order: the same operations on every pair as one at a time, the same
+    /// bits.
     fn add_forces_impl(&self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]) {
         let law = &self.law;
+        let (cut2, core2) = law.reach2();
         forces
             .par_iter_mut()
             .with_min_len(MIN_LEN)
@@ -803,12 +808,31 @@ impl Vdw {
                 match self.vv {
                     Some(vv) => {
                         let mut s = Vector3::zeros();
-                        for &j in plain {
-                            let d = x[j as usize] - xi;
-                            let r2 = d.norm_squared();
-                            // Coincident nodes push nowhere (as in `pair_force`).
-                            let g = if r2 > 0.0 { law.de_dr_over_r(r2) } else { 0.0 };
-                            s += d * g;
+                        for block in plain.chunks(BLOCK) {
+                            let mut d = [Vector3::zeros(); BLOCK];
+                            let mut r2 = [f64::INFINITY; BLOCK];
+                            for (k, &j) in block.iter().enumerate() {
+                                d[k] = x[j as usize] - xi;
+                                r2[k] = d[k].norm_squared();
+                            }
+                            let mut g = [0.0; BLOCK];
+                            for k in 0..BLOCK {
+                                let v = law.lj_de_dr_over_r(r2[k]);
+                                g[k] = if r2[k] > cut2 { 0.0 } else { v };
+                            }
+                            if r2.iter().any(|&r| r < core2 || r == 0.0) {
+                                for k in 0..block.len() {
+                                    // Coincident nodes push nowhere (as in `pair_force`).
+                                    g[k] = if r2[k] > 0.0 {
+                                        law.de_dr_over_r(r2[k])
+                                    } else {
+                                        0.0
+                                    };
+                                }
+                            }
+                            for k in 0..block.len() {
+                                s += d[k] * g[k];
+                            }
                         }
                         acc += s * vv;
                     }
@@ -1292,6 +1316,9 @@ enum Upkeep {
     Full,
 }
 
+/// Pairs per block of the vdW kernel (of 4, 8 and 16, the fastest in `perinet bench`).
+const BLOCK: usize = 8;
+
 /// A full build instead of searching rows again once more than one node in this many (plus
 /// 16) needs it.
 const MOVERS_PER_BUILD: usize = 64;
@@ -1365,6 +1392,81 @@ mod tests {
                     v.cross[plane], cross,
                     "plane {plane}, thickness {thickness}"
                 );
+            }
+        }
+    }
+
+    /// The vdW forces, found [`BLOCK`] pairs at a time, have the bits of each row's pairs
+    /// summed one at a time in the row's order, with pairs beyond the cut-off, in the capped
+    /// core (of a law with one, and of one without) and coincident among them, on one thread
+    /// and on three.
+    #[test]
+    fn blocked_kernel_has_the_bits_of_the_pair_by_pair_sum() {
+        use rand::{Rng, SeedableRng};
+        let net = network(30.0, 6.0, 8, 25.0, 5);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let x0: Vec<Vector3<f64>> = net
+            .x0
+            .iter()
+            .map(|p| p + Vector3::from_fn(|_, _| rng.gen_range(-0.3..0.3)))
+            .collect();
+        for r_core in [1.0, 0.0] {
+            let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, r_core, false);
+            let mut v = Vdw::new(law, 1.0, BondedPairs::Include, &net.x0);
+            let topo = Topology::empty(net.nodes(), vec![]);
+            let mut x = x0.clone();
+            v.rebuild(&x, &net.fibre, &topo, false);
+            // A listed pair made coincident, another brought into the core.
+            let listed = v.pairs();
+            let (i0, j0) = listed[0];
+            x[j0 as usize] = x[i0 as usize];
+            let (i1, j1) = listed[listed.len() / 2];
+            x[j1 as usize] = x[i1 as usize] + Vector3::new(0.5, 0.0, 0.0);
+            let volume = vec![1.3; net.nodes()];
+            v.vv = Some(1.3 * 1.3);
+            let ctx = Ctx {
+                net: &net,
+                volume: &volume,
+                mass: &volume,
+                topo: &topo,
+                breaks: None,
+                motion: None,
+            };
+            let (cut2, core2) = v.law.reach2();
+            let (mut beyond, mut core, mut long) = (0, 0, 0);
+            let want: Vec<Vector3<f64>> = (0..net.nodes())
+                .map(|i| {
+                    let row = v.plain.row(i);
+                    long += usize::from(row.len() > BLOCK && !row.len().is_multiple_of(BLOCK));
+                    let mut s = Vector3::zeros();
+                    for &j in row {
+                        let d = x[j as usize] - x[i];
+                        let r2 = d.norm_squared();
+                        beyond += usize::from(r2 > cut2);
+                        core += usize::from(r2 < core2);
+                        let g = if r2 > 0.0 {
+                            v.law.de_dr_over_r(r2)
+                        } else {
+                            0.0
+                        };
+                        s += d * g;
+                    }
+                    s * (1.3 * 1.3)
+                })
+                .collect();
+            assert!(beyond > 100 && long > 10, "{beyond} {long}");
+            assert!(core >= 4 || r_core == 0.0, "{core} pairs in the core");
+            for threads in [1, 3] {
+                let mut got = vec![Vector3::zeros(); net.nodes()];
+                crate::integrate::with_threads(threads, || v.add_forces_impl(&x, &ctx, &mut got))
+                    .expect("a pool");
+                for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                    assert_eq!(
+                        g.map(f64::to_bits),
+                        w.map(f64::to_bits),
+                        "node {i}, core {r_core}"
+                    );
+                }
             }
         }
     }
