@@ -490,7 +490,7 @@ impl Vdw {
         self.x_build.extend_from_slice(x);
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
-        self.cross = cross_pairs_of_parts(&self.side, &pairs);
+        self.find_cross();
         self.rebuilds += 1;
     }
 
@@ -663,14 +663,36 @@ impl Vdw {
         row.sort_unstable_by_key(|e| e.0);
     }
 
-    /// [`cross_pairs`] of the rows (after a restore).
+    /// The pairs across the cut planes (i on the negative side, j on the positive side, tag)
+    /// read off the rows, after a full build or a restore: each node on a plane's negative
+    /// side in increasing order, its row's partners on the other side in the row's order
+    /// (untagged first, each part increasing), so in an order that is a function of the list
+    /// alone, the order a row search keeps ([`Self::patch_cross`]). In parallel over runs of
+    /// nodes, joined in order (no sort: a full build of the default run spent 3.5 ms of 17.6
+    /// sorting its crossing pairs).
     fn find_cross(&mut self) {
-        let rows = (0..self.plain.rows()).flat_map(|i| {
-            self.row(i)
-                .filter(move |&(j, _)| j > i)
-                .map(move |(j, t)| (i as u32, j as u32, t))
+        const RUN: usize = 2048;
+        let n = self.plain.rows();
+        let found: Vec<[Vec<(u32, u32, u32)>; 2]> = (0..n.div_ceil(RUN))
+            .into_par_iter()
+            .map(|r| {
+                let mut cross = [Vec::new(), Vec::new()];
+                for i in r * RUN..((r + 1) * RUN).min(n) {
+                    for (plane, c) in cross.iter_mut().enumerate() {
+                        if self.side[i][plane] {
+                            c.extend(self.cross_of(i, plane));
+                        }
+                    }
+                }
+                cross
+            })
+            .collect();
+        self.cross = [0, 1].map(|plane| {
+            found
+                .iter()
+                .flat_map(|f| f[plane].iter().copied())
+                .collect()
         });
-        self.cross = cross_pairs(&self.side, rows);
     }
 
     /// Node i's pairs across cut plane `plane` (i on its negative side), in its row's order.
@@ -705,19 +727,36 @@ impl Vdw {
     /// Stores a freshly built list from its pairs (each once): every pair in the rows of both
     /// its nodes, the tagged ones apart, each row increasing.
     fn store(&mut self, n: usize, pairs: &[Vec<(u32, u32, u32)>]) {
-        let (mut plain, mut tagged) = (vec![0u32; n], vec![0u32; n]);
-        // The tagged pairs (crosslinked, a few) apart, so that their rows are filled from
-        // them alone and not from another pass over every pair.
-        let mut crosslinked = Vec::new();
-        for &(i, j, t) in pairs.iter().flatten() {
-            let lens = if t == UNTAGGED {
-                &mut plain
-            } else {
-                crosslinked.push((i, j, t));
-                &mut tagged
-            };
-            lens[i as usize] += 1;
-            lens[j as usize] += 1;
+        // Each row's length, counted in parallel over runs of the parts (sums of integers:
+        // the same in any order).
+        let per = pairs.len().div_ceil(rayon::current_num_threads()).max(1);
+        let plain = pairs
+            .par_chunks(per)
+            .map(|parts| {
+                let mut lens = vec![0u32; n];
+                for &(i, j, t) in parts.iter().flatten() {
+                    if t == UNTAGGED {
+                        lens[i as usize] += 1;
+                        lens[j as usize] += 1;
+                    }
+                }
+                lens
+            })
+            .reduce_with(|mut a, b| {
+                a.iter_mut().zip(&b).for_each(|(a, b)| *a += b);
+                a
+            })
+            .unwrap_or_else(|| vec![0; n]);
+        // The tagged pairs (crosslinked, a few) apart, in the parts' order, so that their
+        // rows are filled from them alone and not from another pass over every pair.
+        let crosslinked: Vec<(u32, u32, u32)> = pairs
+            .par_iter()
+            .flat_map_iter(|part| part.iter().copied().filter(|e| e.2 != UNTAGGED))
+            .collect();
+        let mut tagged = vec![0u32; n];
+        for &(i, j, _) in &crosslinked {
+            tagged[i as usize] += 1;
+            tagged[j as usize] += 1;
         }
         self.plain.lay_out(&plain);
         self.tagged.lay_out(&tagged);
@@ -990,7 +1029,42 @@ impl Effect for Vdw {
                 Vector3::zeros()
             }
         };
-        let serial = || pairs.iter().fold(Vector3::zeros(), |f, p| f + force(p));
+        // BLOCK pairs' forces at a time: the LJ law for all of them in one loop without
+        // branches (as in the force kernel), each force then `pair_force`'s expression, so
+        // the same bits; a block with a tagged pair, or one in the core or coincident, pair
+        // by pair.
+        let (cut2, core2) = self.law.reach2();
+        let block = |ps: &[(u32, u32, u32)], out: &mut [Vector3<f64>]| {
+            let mut d = [Vector3::zeros(); BLOCK];
+            let mut r2 = [f64::INFINITY; BLOCK];
+            let mut tagged = false;
+            for (k, &(i, j, t)) in ps.iter().enumerate() {
+                d[k] = x[j as usize] - x[i as usize];
+                r2[k] = d[k].norm_squared();
+                tagged |= t != UNTAGGED;
+            }
+            if tagged || r2.iter().any(|&r| r < core2 || r == 0.0) {
+                for (o, p) in out.iter_mut().zip(ps) {
+                    *o = force(p);
+                }
+                return;
+            }
+            let mut g = [0.0; BLOCK];
+            for k in 0..BLOCK {
+                let v = self.law.lj_de_dr_over_r(r2[k]);
+                g[k] = if r2[k] > cut2 { 0.0 } else { v };
+            }
+            for (k, (o, &(i, j, _))) in out.iter_mut().zip(ps).enumerate() {
+                *o = d[k] * (g[k] * ctx.volume[i as usize] * ctx.volume[j as usize]);
+            }
+        };
+        let serial = || {
+            let mut out = [Vector3::zeros(); BLOCK];
+            pairs.chunks(BLOCK).fold(Vector3::zeros(), |f, ps| {
+                block(ps, &mut out);
+                out[..ps.len()].iter().fold(f, |f, p| f + p)
+            })
+        };
         if pairs.len() < CUT_PAIRS_IN_PARALLEL || rayon::current_num_threads() == 1 {
             return serial();
         }
@@ -999,11 +1073,11 @@ impl Effect for Vdw {
             Err(std::sync::TryLockError::Poisoned(e)) => e.into_inner(),
             Err(std::sync::TryLockError::WouldBlock) => return serial(),
         };
-        pairs
-            .par_iter()
-            .with_min_len(MIN_LEN)
-            .map(force)
-            .collect_into_vec(&mut buf);
+        buf.resize(pairs.len(), Vector3::zeros());
+        buf.par_chunks_mut(BLOCK)
+            .zip(pairs.par_chunks(BLOCK))
+            .with_min_len(MIN_LEN / BLOCK)
+            .for_each(|(out, ps)| block(ps, out));
         buf.iter().fold(Vector3::zeros(), |f, p| f + p)
     }
 
@@ -1232,61 +1306,6 @@ pub fn adhesion_per_length(law: &LjLaw, v: f64, spacing: f64) -> f64 {
     -best / spacing
 }
 
-/// The pairs across the cut planes, from the list's pairs (each once, either way round), with
-/// `side` each node's side of the planes: per plane, (i on the negative side, j on the
-/// positive side, tag) in the rows' order (i increasing; within a row the untagged pairs,
-/// then the tagged, each in increasing j). The order is a sort on keys unique to a pair, so
-/// it does not depend on the order the pairs come in.
-fn cross_pairs(
-    side: &[[bool; 2]],
-    pairs: impl Iterator<Item = (u32, u32, u32)>,
-) -> [Vec<(u32, u32, u32)>; 2] {
-    crossing_pairs(side, pairs).map(sort_cross)
-}
-
-/// [`cross_pairs`] of the parts of a full build, each part's crossings found in parallel.
-fn cross_pairs_of_parts(
-    side: &[[bool; 2]],
-    parts: &[Vec<(u32, u32, u32)>],
-) -> [Vec<(u32, u32, u32)>; 2] {
-    let found: Vec<[Vec<(u32, u32, u32)>; 2]> = parts
-        .par_iter()
-        .map(|part| crossing_pairs(side, part.iter().copied()))
-        .collect();
-    [0, 1].map(|plane| {
-        sort_cross(
-            found
-                .iter()
-                .flat_map(|f| f[plane].iter().copied())
-                .collect(),
-        )
-    })
-}
-
-/// Puts one plane's crossing pairs in the rows' order: i increasing, within a row the
-/// untagged pairs before the tagged, each in increasing j.
-fn sort_cross(mut c: Vec<(u32, u32, u32)>) -> Vec<(u32, u32, u32)> {
-    c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
-    c
-}
-
-/// The pairs that cross each plane, oriented (negative side first), in the order met.
-fn crossing_pairs(
-    side: &[[bool; 2]],
-    pairs: impl Iterator<Item = (u32, u32, u32)>,
-) -> [Vec<(u32, u32, u32)>; 2] {
-    let mut cross = [Vec::new(), Vec::new()];
-    for (i, j, t) in pairs {
-        let (si, sj) = (side[i as usize], side[j as usize]);
-        for (plane, c) in cross.iter_mut().enumerate() {
-            if si[plane] != sj[plane] {
-                c.push(if si[plane] { (i, j, t) } else { (j, i, t) });
-            }
-        }
-    }
-    cross
-}
-
 /// The tag a pair of different fibres gets in the list (None: never listed), by the scene's
 /// rule for crosslinked pairs.
 #[inline]
@@ -1331,6 +1350,27 @@ mod tests {
     use super::*;
     use crate::network::generate::{generate, Generate};
     use crate::network::Network;
+
+    /// The pairs across the cut planes by their definition: every listed pair with its nodes
+    /// on either side of a plane, negative side first, sorted by (i, tagged, j).
+    fn cross_by_sort(v: &Vdw) -> [Vec<(u32, u32, u32)>; 2] {
+        [0, 1].map(|plane| {
+            let mut c: Vec<(u32, u32, u32)> = (0..v.plain.rows())
+                .flat_map(|i| v.row(i).map(move |(j, t)| (i, j, t)))
+                .filter(|&(i, j, _)| i < j && v.side[i][plane] != v.side[j][plane])
+                .map(|(i, j, t)| {
+                    let (i, j) = (i as u32, j as u32);
+                    if v.side[i as usize][plane] {
+                        (i, j, t)
+                    } else {
+                        (j, i, t)
+                    }
+                })
+                .collect();
+            c.sort_unstable_by_key(|&(i, j, t)| (i, t != UNTAGGED, j));
+            c
+        })
+    }
 
     /// A generated network in a box of half-side `half` and thickness `thickness`, with
     /// `count` fibres per default family, cut to `cut` about the centre.
@@ -1399,9 +1439,10 @@ mod tests {
     /// The vdW forces, found [`BLOCK`] pairs at a time, have the bits of each row's pairs
     /// summed one at a time in the row's order, with pairs beyond the cut-off, in the capped
     /// core (of a law with one, and of one without) and coincident among them, on one thread
-    /// and on three.
+    /// and on three; and the cut force, found a block at a time, the bits of its pairs'
+    /// forces summed one at a time in the list's order.
     #[test]
-    fn blocked_kernel_has_the_bits_of_the_pair_by_pair_sum() {
+    fn blocked_kernel_and_cut_force_have_the_bits_of_the_pair_by_pair_sums() {
         use rand::{Rng, SeedableRng};
         let net = network(30.0, 6.0, 8, 25.0, 5);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
@@ -1416,11 +1457,13 @@ mod tests {
             let topo = Topology::empty(net.nodes(), vec![]);
             let mut x = x0.clone();
             v.rebuild(&x, &net.fibre, &topo, false);
-            // A listed pair made coincident, another brought into the core.
-            let listed = v.pairs();
-            let (i0, j0) = listed[0];
+            // A listed pair across the plane x = 0 made coincident, another brought into the
+            // core (so the cut force meets them too).
+            let cross = &v.cross[0];
+            assert!(cross.len() > 2 * BLOCK + 1 && v.cross[1].len() > BLOCK + 1);
+            let (i0, j0, _) = cross[0];
+            let (i1, j1, _) = cross[cross.len() / 2];
             x[j0 as usize] = x[i0 as usize];
-            let (i1, j1) = listed[listed.len() / 2];
             x[j1 as usize] = x[i1 as usize] + Vector3::new(0.5, 0.0, 0.0);
             let volume = vec![1.3; net.nodes()];
             v.vv = Some(1.3 * 1.3);
@@ -1467,6 +1510,21 @@ mod tests {
                         "node {i}, core {r_core}"
                     );
                 }
+            }
+            // The cut force's blocks likewise: each plane's pair forces as `pair_force` gives
+            // them, summed in the list's order.
+            for plane in 0..2 {
+                let want = v.cross[plane]
+                    .iter()
+                    .fold(Vector3::zeros(), |f, &(i, j, _)| {
+                        f + v.pair_force(&x, &volume, i as usize, j as usize)
+                    });
+                let got = v.cut_force(&x, &ctx, plane);
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    want.map(f64::to_bits),
+                    "plane {plane}, core {r_core}"
+                );
             }
         }
     }
@@ -1590,8 +1648,16 @@ mod tests {
             // The pairs across the cut planes, kept through builds and row searches, are
             // those of the rows as they stand.
             let kept = v.cross.clone();
+            assert_eq!(
+                kept,
+                cross_by_sort(&v),
+                "step {step}: pairs across the cut planes"
+            );
             v.find_cross();
-            assert_eq!(v.cross, kept, "step {step}: pairs across the cut planes");
+            assert_eq!(
+                v.cross, kept,
+                "step {step}: pairs across the cut planes, found again"
+            );
             assert!(kept.iter().all(|c| !c.is_empty()));
             let listed = v.pairs();
             let (mut row, mut back) = (Vec::new(), Vec::new());
