@@ -54,5 +54,7 @@ for scene in rve_1m rve_1m_frames; do
   done
 done
 stamp "profile of the default run"
-FOCUS=perinet::effects::vdw::Vdw::rebuild TOP=12 scripts/profile.sh 2>&1 | tail -45
+# (the build's and perf's own messages go to profile.err, shown when the profile fails)
+FOCUS=perinet::effects::vdw::Vdw::rebuild TOP=12 scripts/profile.sh 2>"$out/profile.err" ||
+  { cat "$out/profile.err" >&2; exit 1; }
 stamp "done"
