@@ -113,6 +113,24 @@ impl LjLaw {
         (-12.0 * self.c12 * ir6 + 6.0 * self.c6) * ir6 * ir2
     }
 
+    /// [`Self::de_dr_over_r`] for a block of r² at once: the LJ part for every lane in one
+    /// loop without branches (which the compiler vectorises), the lanes beyond the cut-off
+    /// 0, each lane the bits `de_dr_over_r` gives it. None when a lane lies in the capped
+    /// core or is 0 (coincident nodes): the caller then goes pair by pair.
+    #[inline(always)]
+    pub fn de_dr_over_r_block<const N: usize>(&self, r2: &[f64; N]) -> Option<[f64; N]> {
+        let (cut2, core2) = self.reach2();
+        if r2.iter().any(|&r| r < core2 || r == 0.0) {
+            return None;
+        }
+        let mut g = [0.0; N];
+        for k in 0..N {
+            let v = self.lj_de_dr_over_r(r2[k]);
+            g[k] = if r2[k] > cut2 { 0.0 } else { v };
+        }
+        Some(g)
+    }
+
     /// Squared cut-off and squared core radius (nm²).
     #[inline(always)]
     pub fn reach2(&self) -> (f64, f64) {

@@ -668,8 +668,7 @@ impl Vdw {
     /// side in increasing order, its row's partners on the other side in the row's order
     /// (untagged first, each part increasing), so in an order that is a function of the list
     /// alone, the order a row search keeps ([`Self::patch_cross`]). In parallel over runs of
-    /// nodes, joined in order (no sort: a full build of the default run spent 3.5 ms of 17.6
-    /// sorting its crossing pairs).
+    /// nodes, joined in order, with no sort.
     fn find_cross(&mut self) {
         const RUN: usize = 2048;
         let n = self.plain.rows();
@@ -835,7 +834,6 @@ impl Vdw {
     /// bits.
     fn add_forces_impl(&self, x: &[Vector3<f64>], ctx: &Ctx, forces: &mut [Vector3<f64>]) {
         let law = &self.law;
-        let (cut2, core2) = law.reach2();
         forces
             .par_iter_mut()
             .with_min_len(MIN_LEN)
@@ -854,21 +852,10 @@ impl Vdw {
                                 d[k] = x[j as usize] - xi;
                                 r2[k] = d[k].norm_squared();
                             }
-                            let mut g = [0.0; BLOCK];
-                            for k in 0..BLOCK {
-                                let v = law.lj_de_dr_over_r(r2[k]);
-                                g[k] = if r2[k] > cut2 { 0.0 } else { v };
-                            }
-                            if r2.iter().any(|&r| r < core2 || r == 0.0) {
-                                for k in 0..block.len() {
-                                    // Coincident nodes push nowhere (as in `pair_force`).
-                                    g[k] = if r2[k] > 0.0 {
-                                        law.de_dr_over_r(r2[k])
-                                    } else {
-                                        0.0
-                                    };
-                                }
-                            }
+                            let g = law.de_dr_over_r_block(&r2).unwrap_or_else(|| {
+                                // Coincident nodes push nowhere (as in `pair_force`).
+                                r2.map(|r| if r > 0.0 { law.de_dr_over_r(r) } else { 0.0 })
+                            });
                             for k in 0..block.len() {
                                 s += d[k] * g[k];
                             }
@@ -1033,7 +1020,6 @@ impl Effect for Vdw {
         // branches (as in the force kernel), each force then `pair_force`'s expression, so
         // the same bits; a block with a tagged pair, or one in the core or coincident, pair
         // by pair.
-        let (cut2, core2) = self.law.reach2();
         let block = |ps: &[(u32, u32, u32)], out: &mut [Vector3<f64>]| {
             let mut d = [Vector3::zeros(); BLOCK];
             let mut r2 = [f64::INFINITY; BLOCK];
@@ -1043,17 +1029,15 @@ impl Effect for Vdw {
                 r2[k] = d[k].norm_squared();
                 tagged |= t != UNTAGGED;
             }
-            if tagged || r2.iter().any(|&r| r < core2 || r == 0.0) {
+            let Some(g) = (!tagged)
+                .then(|| self.law.de_dr_over_r_block(&r2))
+                .flatten()
+            else {
                 for (o, p) in out.iter_mut().zip(ps) {
                     *o = force(p);
                 }
                 return;
-            }
-            let mut g = [0.0; BLOCK];
-            for k in 0..BLOCK {
-                let v = self.law.lj_de_dr_over_r(r2[k]);
-                g[k] = if r2[k] > cut2 { 0.0 } else { v };
-            }
+            };
             for (k, (o, &(i, j, _))) in out.iter_mut().zip(ps).enumerate() {
                 *o = d[k] * (g[k] * ctx.volume[i as usize] * ctx.volume[j as usize]);
             }
