@@ -305,6 +305,9 @@ pub struct Vdw {
     cut_pair_forces: std::sync::Mutex<Vec<Vector3<f64>>>,
     /// Per node, the position where its row was last searched (see [`Vdw::upkeep`]).
     x_ref: Vec<Vector3<f64>>,
+    /// Nodes beyond the skin of where they were binned that a row search takes one by one
+    /// ([`STRAYS`]; a test sets fewer).
+    max_strays: usize,
     /// Rows searched again between full builds.
     pub updates: u64,
     /// After a row search: the nodes searched and those whose rows gained or lost them
@@ -340,6 +343,7 @@ impl Vdw {
             x_build: Vec::new(),
             cells: None,
             x_ref: Vec::new(),
+            max_strays: STRAYS,
             cross: [Vec::new(), Vec::new()],
             cut_pair_forces: Default::default(),
             updates: 0,
@@ -397,7 +401,9 @@ impl Vdw {
     /// miss a pair that closed in by more than the skin, or 3 skin/2, since. A node that
     /// left that reach (a whipping fibre end, debris) has its row searched again, and itself
     /// put in or taken out of the rows of the nodes it now meets or left. The searches use
-    /// the cells the nodes were last binned in, widened by the largest move since. When more
+    /// the cells the nodes were last binned in, widened by the largest move since of the
+    /// nodes still within the skin of where they were binned; the few beyond it (strays) are
+    /// tested one by one. When more
     /// than one node in [`MOVERS_PER_BUILD`] needs its row searched, the whole list is built
     /// again (in parallel, for less per node).
     fn upkeep(&self, x: &[Vector3<f64>]) -> Upkeep {
@@ -405,26 +411,36 @@ impl Vdw {
             return Upkeep::Full;
         }
         let half2 = (0.5 * self.skin).powi(2);
-        let (far2, movers) = x
+        let skin2 = self.skin * self.skin;
+        // (largest squared move since binning among the nodes within the skin of where they
+        // were binned, the nodes beyond it, the movers)
+        type Found = (f64, Vec<u32>, Vec<u32>);
+        let (far2, strays, movers): Found = x
             .par_chunks(4096)
             .enumerate()
             .map(|(c, a)| {
                 let base = c * 4096;
-                let (mut far2, mut movers) = (0.0f64, Vec::new());
+                let (mut far2, mut strays, mut movers) = (0.0f64, Vec::new(), Vec::new());
                 for (k, p) in a.iter().enumerate() {
                     let i = base + k;
-                    far2 = far2.max((p - self.x_build[i]).norm_squared());
+                    let moved2 = (p - self.x_build[i]).norm_squared();
+                    if moved2 > skin2 {
+                        strays.push(i as u32);
+                    } else {
+                        far2 = far2.max(moved2);
+                    }
                     if (p - self.x_ref[i]).norm_squared() > half2 {
                         movers.push(i as u32);
                     }
                 }
-                (far2, movers)
+                (far2, strays, movers)
             })
             .reduce(
-                || (0.0, Vec::new()),
-                |(fa, mut ma), (fb, mb)| {
+                || (0.0, Vec::new(), Vec::new()),
+                |(fa, mut sa, mut ma), (fb, sb, mb)| {
+                    sa.extend(sb);
                     ma.extend(mb);
-                    (fa.max(fb), ma)
+                    (fa.max(fb), sa, ma)
                 },
             );
         if movers.is_empty() {
@@ -435,6 +451,7 @@ impl Vdw {
             Upkeep::Rows {
                 movers,
                 far: far2.sqrt(),
+                strays,
             }
         }
     }
@@ -456,8 +473,12 @@ impl Vdw {
                 self.rebuild(x, fibre, topo, tags);
                 true
             }
-            Upkeep::Rows { movers, far } => {
-                self.update_rows(x, fibre, tags, &movers, far);
+            Upkeep::Rows {
+                movers,
+                far,
+                strays,
+            } => {
+                self.update_rows(x, fibre, tags, &movers, far, strays);
                 false
             }
         }
@@ -497,8 +518,11 @@ impl Vdw {
     /// Searches the rows of `movers` again at `x` (cutoff + 3 skin/2), and puts each mover in,
     /// or takes it out of, the rows of the nodes that gained or lost it, so the list stays
     /// symmetric and every row increasing. `far`: the largest move since the nodes were
-    /// binned; beyond the skin they are binned again first. The movers and their partners,
-    /// old and new, become the changed nodes.
+    /// binned among those that stayed within the skin of where they were binned; the others,
+    /// `strays` (increasing), are tested one by one while they are at most [`STRAYS`], and
+    /// beyond that all nodes are binned again first (a fibre end whipping past the skin
+    /// would otherwise have every node binned again for its sake). The movers and their
+    /// partners, old and new, become the changed nodes.
     fn update_rows(
         &mut self,
         x: &[Vector3<f64>],
@@ -506,10 +530,12 @@ impl Vdw {
         tags: bool,
         movers: &[u32],
         mut far: f64,
+        mut strays: Vec<u32>,
     ) {
-        if far > self.skin {
+        if strays.len() > self.max_strays {
             self.rebin(x, fibre);
             far = 0.0;
+            strays.clear();
         }
         let reach = self.law.cutoff + 1.5 * self.skin;
         let r2 = reach * reach;
@@ -527,13 +553,25 @@ impl Vdw {
                 for &m in ms {
                     let (xm, fm) = (x[m as usize], fibre[m as usize]);
                     let at = rows.len();
+                    // The nodes binned within the skin of where they are (the strays
+                    // passed over: their binned places say nothing), then the strays.
                     cells.near(&xm, reach + far, |j, f| {
-                        if f != fm && (x[j as usize] - xm).norm_squared() <= r2 {
+                        if f != fm
+                            && (x[j as usize] - xm).norm_squared() <= r2
+                            && strays.binary_search(&j).is_err()
+                        {
                             if let Some(t) = keep(xl, rule, tags, m as usize, j) {
                                 rows.push((j, t));
                             }
                         }
                     });
+                    for &j in &strays {
+                        if fibre[j as usize] != fm && (x[j as usize] - xm).norm_squared() <= r2 {
+                            if let Some(t) = keep(xl, rule, tags, m as usize, j) {
+                                rows.push((j, t));
+                            }
+                        }
+                    }
                     rows[at..].sort_unstable_by_key(|e| e.0);
                     ends.push(rows.len() as u32);
                 }
@@ -702,13 +740,23 @@ impl Vdw {
     }
 
     /// The pairs across the cut planes after the rows of `changed` (increasing) were
-    /// replaced: those rows' pairs anew, in the same order a full pass gives.
+    /// replaced: those rows' pairs anew, in the same order a full pass gives. The list is
+    /// kept up to the first row whose pairs changed, and only the rest is written again
+    /// (most row searches are far from both planes and change nothing there).
     fn patch_cross(&mut self, changed: &[u32]) {
         for plane in 0..2 {
-            let old = std::mem::take(&mut self.cross[plane]);
-            let mut c = Vec::with_capacity(old.len() + 16);
+            let nodes: Vec<u32> = changed
+                .iter()
+                .copied()
+                .filter(|&i| self.side[i as usize][plane])
+                .collect();
+            let Some((first, at)) = self.first_changed_cross(&nodes, plane) else {
+                continue;
+            };
+            let mut c = std::mem::take(&mut self.cross[plane]);
+            let old = c.split_off(at);
             let mut e = 0;
-            for &i in changed.iter().filter(|&&i| self.side[i as usize][plane]) {
+            for &i in &nodes[first..] {
                 while e < old.len() && old[e].0 < i {
                     c.push(old[e]);
                     e += 1;
@@ -721,6 +769,23 @@ impl Vdw {
             c.extend_from_slice(&old[e..]);
             self.cross[plane] = c;
         }
+    }
+
+    /// Of `nodes` (increasing, on the negative side of `plane`), the first whose row's pairs
+    /// across the plane are not those kept, with where its pairs start in the kept list.
+    fn first_changed_cross(&self, nodes: &[u32], plane: usize) -> Option<(usize, usize)> {
+        let old = &self.cross[plane];
+        let mut e = 0;
+        for (k, &i) in nodes.iter().enumerate() {
+            e += old[e..].partition_point(|p| p.0 < i);
+            let run = old[e..].partition_point(|p| p.0 == i);
+            let mut now = self.cross_of(i as usize, plane);
+            if !old[e..e + run].iter().all(|p| now.next() == Some(*p)) || now.next().is_some() {
+                return Some((k, e));
+            }
+            e += run;
+        }
+        None
     }
 
     /// Stores a freshly built list from its pairs (each once): every pair in the rows of both
@@ -1311,13 +1376,19 @@ fn wide(v: &[u32]) -> Vec<u64> {
 enum Upkeep {
     Fresh,
     /// Search the rows of `movers` (increasing) again; `far`: the largest move since the
-    /// nodes were binned.
+    /// nodes were binned among those within the skin of where they were binned, `strays`
+    /// (increasing) the others.
     Rows {
         movers: Vec<u32>,
         far: f64,
+        strays: Vec<u32>,
     },
     Full,
 }
+
+/// Nodes beyond the skin of where they were binned that a row search tests one by one, each
+/// against every mover; with more, every node is binned again first.
+const STRAYS: usize = 32;
 
 /// Pairs per block of the vdW kernel (of 4, 8 and 16, the fastest in `perinet bench`).
 const BLOCK: usize = 8;
@@ -1595,13 +1666,24 @@ mod tests {
     /// Under motion with a few fast nodes (whipping ends) and a slow drift of all, the list
     /// kept by row searches and full builds holds every pair within the cut-off at every
     /// step, stays symmetric with increasing rows, and the fast nodes are handled by row
-    /// searches, not full builds.
+    /// searches, not full builds: with the fast nodes beyond the skin of where they were
+    /// binned tested one by one (the default limit of strays), and with all nodes binned
+    /// again for them (a limit below their number).
     #[test]
     fn kept_list_holds_every_pair_in_reach() {
+        for max_strays in [STRAYS, 4] {
+            kept_list_holds_every_pair_in_reach_with(max_strays);
+        }
+    }
+
+    fn kept_list_holds_every_pair_in_reach_with(max_strays: usize) {
         use rand::{Rng, SeedableRng};
         let net = network(30.0, 5.0, 5, 25.0, 21);
         let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
         let mut v = Vdw::new(law, 1.0, BondedPairs::Include, &net.x0);
+        v.max_strays = max_strays;
+        // Row searches with strays taken one by one, and with every node binned again.
+        let (mut one_by_one, mut binned_again) = (0, 0);
         let topo = Topology::empty(net.nodes(), vec![]);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
         let n = net.nodes();
@@ -1627,6 +1709,13 @@ mod tests {
                     1.0
                 };
                 x[i] += vel[i] * turn;
+            }
+            if let Upkeep::Rows { strays, .. } = v.upkeep(&x) {
+                match strays.len() {
+                    0 => {}
+                    s if s <= max_strays => one_by_one += 1,
+                    _ => binned_again += 1,
+                }
             }
             v.maintain(&x, &net.fibre, &topo, false);
             // The pairs across the cut planes, kept through builds and row searches, are
@@ -1664,6 +1753,11 @@ mod tests {
         }
         assert!(v.updates > 20, "{} row searches", v.updates);
         assert!(v.rebuilds < 10, "{} full builds", v.rebuilds);
+        if max_strays >= fast.len() {
+            assert!(one_by_one > 20, "{one_by_one}, {binned_again}");
+        } else {
+            assert!(binned_again > 5, "{one_by_one}, {binned_again}");
+        }
     }
 
     /// A node that moved more than skin/2 from where its row was searched has its row
@@ -1684,9 +1778,14 @@ mod tests {
         assert!(matches!(v.upkeep(&x), Upkeep::Fresh));
         x[3].x += 0.01;
         match v.upkeep(&x) {
-            Upkeep::Rows { movers, far } => {
+            Upkeep::Rows {
+                movers,
+                far,
+                strays,
+            } => {
                 assert_eq!(movers, vec![3]);
                 assert!((far - 0.51).abs() < 1e-12);
+                assert!(strays.is_empty());
             }
             _ => panic!("one node past skin/2 should have its row searched again"),
         }
