@@ -553,24 +553,21 @@ impl Vdw {
                 for &m in ms {
                     let (xm, fm) = (x[m as usize], fibre[m as usize]);
                     let at = rows.len();
-                    // The nodes binned within the skin of where they are (the strays
-                    // passed over: their binned places say nothing), then the strays.
-                    cells.near(&xm, reach + far, |j, f| {
+                    // Node j (of fibre f) joins the row when it is a pair in reach, and not
+                    // a stray seen at its binned place (which says nothing).
+                    let mut take = |j: u32, f: u32, binned: bool| {
                         if f != fm
                             && (x[j as usize] - xm).norm_squared() <= r2
-                            && strays.binary_search(&j).is_err()
+                            && !(binned && strays.binary_search(&j).is_ok())
                         {
                             if let Some(t) = keep(xl, rule, tags, m as usize, j) {
                                 rows.push((j, t));
                             }
                         }
-                    });
+                    };
+                    cells.near(&xm, reach + far, |j, f| take(j, f, true));
                     for &j in &strays {
-                        if fibre[j as usize] != fm && (x[j as usize] - xm).norm_squared() <= r2 {
-                            if let Some(t) = keep(xl, rule, tags, m as usize, j) {
-                                rows.push((j, t));
-                            }
-                        }
+                        take(j, fibre[j as usize], false);
                     }
                     rows[at..].sort_unstable_by_key(|e| e.0);
                     ends.push(rows.len() as u32);
