@@ -326,10 +326,14 @@ fn row_index(keys: &[u64], ny: u64, nz: u64, nodes: usize) -> RowIndex {
 /// its own buffer of pairs.
 const CHUNK: usize = 512;
 
-/// Cells per search radius. With cells half the radius wide a search visits 5 × 5 cells per
-/// layer, an area 1.3 times the radius's circle, against 2.9 times for radius-wide cells
-/// (3 × 3): about half the candidates to test.
-const SPLIT: usize = 2;
+/// Cells per search radius: cells as wide as the radius. Half as wide, a search would visit
+/// 5 × 5 cells per layer, an area 1.3 times the radius's circle, against 3 × 3 and 2.9 times:
+/// about half the candidates to test. But a fibre network is sparse at the scale of the vdW
+/// reach (a few nodes along a fibre per cell, most cells empty), so the cost is in finding
+/// the cells' runs (`row_run`, per cell and row of cells), not in the candidates: with
+/// radius-wide cells `scripts/bench-ab.sh` measured the default run's vdW upkeep lower
+/// against the bond forces, with the same lists (the figures: the commit that chose them).
+const SPLIT: usize = 1;
 
 /// The pairs (i, j, tag) of nodes of different fibres within the radius (`r2` its square)
 /// with a node i in cells `cells` (indices into `keys`) and j after i in the sorted order, so
@@ -444,18 +448,22 @@ mod tests {
                 pts.push(Vector3::new(1e6, -3e5, 7e4));
             }
             let fibre: Vec<u32> = (0..pts.len() as u32).collect();
-            let parts = pairs_within(&pts, &fibre, r, |_, _| Some(0));
-            let mut got: Vec<(u32, u32)> = parts
-                .iter()
-                .flatten()
-                .map(|&(i, j, _)| (i.min(j), i.max(j)))
-                .collect();
-            got.sort_unstable();
-            assert_eq!(
-                got,
-                super::super::pairs_within_brute(&pts, r),
-                "thick {thick}, far {far}"
-            );
+            // The search's own cells, and cells a third of the radius wide.
+            for split in [SPLIT, 3] {
+                let list = CellList::new(&pts, &fibre, r, split);
+                let parts = pairs_of(&list, |_, _| Some(0));
+                let mut got: Vec<(u32, u32)> = parts
+                    .iter()
+                    .flatten()
+                    .map(|&(i, j, _)| (i.min(j), i.max(j)))
+                    .collect();
+                got.sort_unstable();
+                assert_eq!(
+                    got,
+                    super::super::pairs_within_brute(&pts, r),
+                    "thick {thick}, far {far}, split {split}"
+                );
+            }
         }
     }
 }
