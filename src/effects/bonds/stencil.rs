@@ -257,6 +257,7 @@ impl Stencil {
 }
 
 /// The per-offset inputs of one pass.
+#[derive(Clone, Copy)]
 struct Arrays<'a> {
     xs: &'a [f64],
     ys: &'a [f64],
@@ -269,7 +270,10 @@ struct Arrays<'a> {
 }
 
 /// The forces on node i of bonds (i, i + k) for the i of the arrays, into g; returns whether
-/// any bond broke. Branch-free, so that it vectorises.
+/// any bond broke. Every slice is cut to the m bonds first and every test is a select (`&`,
+/// not `&&`; the division made for every lane, then chosen), so the loop has no bounds check
+/// and no branch, and the compiler vectorises it: a check or a branch keeps it scalar. Each
+/// lane does the same IEEE operations as one bond at a time, so the same bits.
 #[inline(always)]
 fn bond_pass<const BREAK: bool, const CONTACT: bool>(
     a: Arrays,
@@ -278,29 +282,160 @@ fn bond_pass<const BREAK: bool, const CONTACT: bool>(
     g: (&mut [f64], &mut [f64], &mut [f64]),
 ) -> bool {
     let m = a.r0.len();
-    let (gx, gy, gz) = g;
-    let (xs, ys, zs) = (&a.xs[..m + k], &a.ys[..m + k], &a.zs[..m + k]);
+    let (gx, gy, gz) = (&mut g.0[..m], &mut g.1[..m], &mut g.2[..m]);
+    let (xi, yi, zi) = (&a.xs[..m], &a.ys[..m], &a.zs[..m]);
+    let (xj, yj, zj) = (&a.xs[k..k + m], &a.ys[k..k + m], &a.zs[k..k + m]);
+    let (r0, stiff, dcrit, dcont, alive) = (
+        &a.r0[..m],
+        &a.stiff[..m],
+        &a.dcrit[..m],
+        &a.dcont[..m],
+        &a.alive[..m],
+    );
     let mut any = false;
     for t in 0..m {
-        let dx = xs[t + k] - xs[t];
-        let dy = ys[t + k] - ys[t];
-        let dz = zs[t + k] - zs[t];
+        let dx = xj[t] - xi[t];
+        let dy = yj[t] - yi[t];
+        let dz = zj[t] - zi[t];
         let r = (dx * dx + dy * dy + dz * dz).sqrt();
-        let dr = r - a.r0[t];
-        let mut alive = a.alive[t];
+        let dr = r - r0[t];
+        let mut live = alive[t];
         if BREAK {
-            let breaks = alive > 0.5 && dr > a.dcrit[t];
+            let breaks = (live > 0.5) & (dr > dcrit[t]);
             any |= breaks;
-            alive = if breaks { 0.0 } else { alive };
+            live = if breaks { 0.0 } else { live };
         }
-        let mut mag = dr * alive;
+        let mut mag = dr * live;
         if CONTACT {
-            mag += kappa * (dr - a.dcont[t]).min(0.0);
+            mag += kappa * (dr - dcont[t]).min(0.0);
         }
-        let s = if r > 0.0 { a.stiff[t] * mag / r } else { 0.0 };
+        let q = stiff[t] * mag / r;
+        let s = if r > 0.0 { q } else { 0.0 };
         gx[t] = s * dx;
         gy[t] = s * dy;
         gz[t] = s * dz;
     }
     any
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{bond_force, BondParam};
+    use super::*;
+    use crate::effects::breakage::{BreakState, Breakage};
+    use crate::network::topology::Topology;
+    use rand::{Rng, SeedableRng};
+
+    /// The vectorised pass gives every bond the force the bond-by-bond kernel gives it, and
+    /// breaks the same bonds: intact, stretched past the break, in contact, already broken,
+    /// and of coincident nodes, over a count that is no multiple of the vector width. (A
+    /// broken bond's zero may carry the other sign: it adds nothing either way.)
+    #[test]
+    fn vectorised_pass_has_the_forces_of_the_bond_by_bond_kernel() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (m, k, kappa) = (37, 2, 9.0);
+        let x: Vec<Vector3<f64>> = (0..m + k)
+            .map(|t| {
+                Vector3::new(
+                    t as f64 * 0.5 + rng.gen_range(-0.3..0.3),
+                    rng.gen_range(-0.4..0.4),
+                    rng.gen_range(-0.4..0.4),
+                )
+            })
+            .collect();
+        let mut x = x;
+        x[7 + k] = x[7]; // coincident: bond 7 has no direction
+        let r0: Vec<f64> = (0..m).map(|_| rng.gen_range(0.7..1.3)).collect();
+        let stiff: Vec<f64> = (0..m).map(|_| rng.gen_range(1.0..50.0)).collect();
+        let dcrit: Vec<f64> = (0..m).map(|_| rng.gen_range(0.0..0.3)).collect();
+        let dcont: Vec<f64> = (0..m).map(|_| rng.gen_range(-0.3..0.0)).collect();
+        let alive: Vec<f64> = (0..m).map(|t| if t % 5 == 3 { 0.0 } else { 1.0 }).collect();
+        let (xs, ys, zs): (Vec<f64>, Vec<f64>, Vec<f64>) = (
+            x.iter().map(|p| p.x).collect(),
+            x.iter().map(|p| p.y).collect(),
+            x.iter().map(|p| p.z).collect(),
+        );
+        let mut topo = Topology::empty(m + k, Vec::new());
+        topo.pairs = (0..m as u32).map(|t| (t, t + k as u32)).collect();
+        let (mut breaking, mut contact) = (0, 0);
+        fn check<const BREAK: bool, const CONTACT: bool>(
+            a: Arrays,
+            x: &[Vector3<f64>],
+            topo: &Topology,
+            k: usize,
+            kappa: f64,
+            counts: (&mut usize, &mut usize),
+        ) {
+            let m = a.r0.len();
+            let (mut gx, mut gy, mut gz) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+            let any = bond_pass::<BREAK, CONTACT>(a, k, kappa, (&mut gx, &mut gy, &mut gz));
+            let state = BreakState::new(topo, &Breakage::default());
+            for t in 0..m {
+                if a.alive[t] == 0.0 {
+                    state.set_broken(t, 0.0);
+                }
+            }
+            let before = state.broken_count();
+            for t in 0..m {
+                let p = BondParam {
+                    i: t as u32,
+                    j: (t + k) as u32,
+                    b: t as u32,
+                    r0: a.r0[t],
+                    k: a.stiff[t],
+                    dr_crit: if BREAK { a.dcrit[t] } else { f64::INFINITY },
+                    dr_contact: if CONTACT {
+                        a.dcont[t]
+                    } else {
+                        f64::NEG_INFINITY
+                    },
+                };
+                let breaks = BREAK.then_some(&state);
+                let dr = (x[t + k] - x[t]).norm() - p.r0;
+                if BREAK && a.alive[t] > 0.5 && dr > p.dr_crit {
+                    *counts.0 += 1;
+                }
+                if CONTACT && dr < p.dr_contact {
+                    *counts.1 += 1;
+                }
+                // Without breakage, alive 0 is a slot without a bond: no force.
+                let f = if BREAK || a.alive[t] > 0.5 {
+                    bond_force::<BREAK, CONTACT, true>(&p, x, kappa, breaks, None)
+                } else {
+                    Vector3::zeros()
+                };
+                for (g, want) in [(gx[t], f.x), (gy[t], f.y), (gz[t], f.z)] {
+                    assert!(
+                        g.to_bits() == want.to_bits() || (g == 0.0 && want == 0.0),
+                        "bond {t} (break {BREAK}, contact {CONTACT}): {g} against {want}"
+                    );
+                }
+            }
+            if BREAK {
+                assert_eq!(any, state.broken_count() > before, "break {BREAK}");
+            } else {
+                assert!(!any);
+            }
+        }
+        let arrays = || Arrays {
+            xs: &xs,
+            ys: &ys,
+            zs: &zs,
+            r0: &r0,
+            stiff: &stiff,
+            dcrit: &dcrit,
+            dcont: &dcont,
+            alive: &alive,
+        };
+        let counts = (&mut breaking, &mut contact);
+        check::<true, true>(arrays(), &x, &topo, k, kappa, counts);
+        check::<true, false>(arrays(), &x, &topo, k, kappa, (&mut 0, &mut 0));
+        check::<false, true>(arrays(), &x, &topo, k, kappa, (&mut 0, &mut 0));
+        check::<false, false>(arrays(), &x, &topo, k, kappa, (&mut 0, &mut 0));
+        // The cases the test is for did occur.
+        assert!(
+            breaking > 0 && contact > 0,
+            "{breaking} breaking, {contact} in contact"
+        );
+    }
 }
