@@ -379,21 +379,12 @@ fn half_pairs(
     pairs
 }
 
-/// Every pair of nodes i, j of other fibres with |x_j − x_i| ≤ `reach`, once, as (i, j, tag)
-/// with the tag `keep(i, j)` gives it (None drops the pair; `keep` must be symmetric in i and
-/// j), in parts in the cells' order: which of the two nodes comes first in a pair, and where
-/// the pair lies, depend on the cell grid, but not on the number of threads.
-pub fn pairs_within(
-    x: &[Vector3<f64>],
-    fibre: &[u32],
-    reach: f64,
-    keep: impl Fn(usize, u32) -> Option<u32> + Sync,
-) -> Vec<Vec<(u32, u32, u32)>> {
-    pairs_of(&CellList::for_search(x, fibre, reach), keep)
-}
-
-/// The pairs of [`pairs_within`] from a cell list binned for them ([`CellList::for_search`]),
-/// searched in parallel, each found once ([`half_pairs`]).
+/// Every pair of nodes i, j of other fibres within the radius the cells were binned for
+/// ([`CellList::for_search`]), once, as (i, j, tag) with the tag `keep(i, j)` gives it (None
+/// drops the pair; `keep` must be symmetric in i and j), in parts in the cells' order: which
+/// of the two nodes comes first in a pair, and where the pair lies, depend on the cell grid,
+/// but not on the number of threads. Searched in parallel, each pair found once
+/// ([`half_pairs`]).
 pub fn pairs_of(
     list: &CellList,
     keep: impl Fn(usize, u32) -> Option<u32> + Sync,
