@@ -334,7 +334,7 @@ mod tests {
     fn vectorised_pass_has_the_forces_of_the_bond_by_bond_kernel() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let (m, k, kappa) = (37, 2, 9.0);
-        let x: Vec<Vector3<f64>> = (0..m + k)
+        let mut x: Vec<Vector3<f64>> = (0..m + k)
             .map(|t| {
                 Vector3::new(
                     t as f64 * 0.5 + rng.gen_range(-0.3..0.3),
@@ -343,7 +343,6 @@ mod tests {
                 )
             })
             .collect();
-        let mut x = x;
         x[7 + k] = x[7]; // coincident: bond 7 has no direction
         let r0: Vec<f64> = (0..m).map(|_| rng.gen_range(0.7..1.3)).collect();
         let stiff: Vec<f64> = (0..m).map(|_| rng.gen_range(1.0..50.0)).collect();
