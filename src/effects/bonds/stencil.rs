@@ -356,16 +356,16 @@ mod tests {
         );
         let mut topo = Topology::empty(m + k, Vec::new());
         topo.pairs = (0..m as u32).map(|t| (t, t + k as u32)).collect();
-        let (mut breaking, mut contact) = (0, 0);
+        /// Checks one variant; returns how many bonds broke and how many were in contact.
         fn check<const BREAK: bool, const CONTACT: bool>(
             a: Arrays,
             x: &[Vector3<f64>],
             topo: &Topology,
             k: usize,
             kappa: f64,
-            counts: (&mut usize, &mut usize),
-        ) {
+        ) -> (usize, usize) {
             let m = a.r0.len();
+            let (mut breaking, mut contact) = (0, 0);
             let (mut gx, mut gy, mut gz) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
             let any = bond_pass::<BREAK, CONTACT>(a, k, kappa, (&mut gx, &mut gy, &mut gz));
             let state = BreakState::new(topo, &Breakage::default());
@@ -392,10 +392,10 @@ mod tests {
                 let breaks = BREAK.then_some(&state);
                 let dr = (x[t + k] - x[t]).norm() - p.r0;
                 if BREAK && a.alive[t] > 0.5 && dr > p.dr_crit {
-                    *counts.0 += 1;
+                    breaking += 1;
                 }
                 if CONTACT && dr < p.dr_contact {
-                    *counts.1 += 1;
+                    contact += 1;
                 }
                 // Without breakage, alive 0 is a slot without a bond: no force.
                 let f = if BREAK || a.alive[t] > 0.5 {
@@ -415,8 +415,9 @@ mod tests {
             } else {
                 assert!(!any);
             }
+            (breaking, contact)
         }
-        let arrays = || Arrays {
+        let a = Arrays {
             xs: &xs,
             ys: &ys,
             zs: &zs,
@@ -426,11 +427,10 @@ mod tests {
             dcont: &dcont,
             alive: &alive,
         };
-        let counts = (&mut breaking, &mut contact);
-        check::<true, true>(arrays(), &x, &topo, k, kappa, counts);
-        check::<true, false>(arrays(), &x, &topo, k, kappa, (&mut 0, &mut 0));
-        check::<false, true>(arrays(), &x, &topo, k, kappa, (&mut 0, &mut 0));
-        check::<false, false>(arrays(), &x, &topo, k, kappa, (&mut 0, &mut 0));
+        let (breaking, contact) = check::<true, true>(a, &x, &topo, k, kappa);
+        check::<true, false>(a, &x, &topo, k, kappa);
+        check::<false, true>(a, &x, &topo, k, kappa);
+        check::<false, false>(a, &x, &topo, k, kappa);
         // The cases the test is for did occur.
         assert!(
             breaking > 0 && contact > 0,
