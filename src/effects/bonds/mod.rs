@@ -117,11 +117,12 @@ pub struct Bonds {
     local: Vec<BondParam>,
     local_off: Vec<u32>,
     /// Remote bonds, their forces on `i` from `j` at the last evaluation, and the per-node CSR
-    /// of (remote index, sign) that gathers them.
+    /// that gathers them, each entry 2·(remote index) + (1 if the node is the bond's `j`): 4
+    /// bytes an entry, where an index and a sign took 16.
     remote: Vec<BondParam>,
     remote_force: Vec<Vector3<f64>>,
     adj_off: Vec<u32>,
-    adj: Vec<(u32, f64)>,
+    adj: Vec<u32>,
     /// Bonds crossing x = 0 and y = 0 (by reference position), each with its parameters (a
     /// copy, as the kernels keep theirs: read every step) and the sign of its force on the
     /// node on the negative side.
@@ -293,9 +294,8 @@ impl Bonds {
     fn lay_out(&mut self, ctx: &Ctx) {
         let nodes = ctx.net.nodes();
         let topo = ctx.topo;
-        let params: Vec<BondParam> = (0..self.len()).map(|b| self.param(topo, b)).collect();
-        let (stencil, rest) = Stencil::split(&params, nodes, |b| topo.kind[b] == BondKind::Fibre);
-        drop(params);
+        let params = (0..self.len()).map(|b| self.param(topo, b));
+        let (stencil, rest) = Stencil::split(params, nodes, |b| topo.kind[b] == BondKind::Fibre);
         self.stencil = stencil;
         let chunk_of = |i: u32| i as usize / NODE_CHUNK;
         let (mut local, remote): (Vec<BondParam>, Vec<BondParam>) =
@@ -310,17 +310,14 @@ impl Bonds {
             local_off[c + 1] += local_off[c];
         }
         // Remote gather lists: entry value = 2·(remote index) + (1 if the node is j).
-        let (adj_off, adj_raw) = csr(
+        let (adj_off, adj) = csr(
             nodes,
             remote
                 .iter()
                 .enumerate()
                 .flat_map(|(r, p)| [(p.i, 2 * r as u32), (p.j, 2 * r as u32 + 1)]),
         );
-        self.adj = adj_raw
-            .into_iter()
-            .map(|e| (e / 2, if e % 2 == 0 { 1.0 } else { -1.0 }))
-            .collect();
+        self.adj = adj;
         self.adj_off = adj_off;
         self.cross = [0, 1].map(|k| {
             crossing(topo, &ctx.net.x0, k)
@@ -451,8 +448,10 @@ impl Bonds {
             .with_min_len(MIN_LEN)
             .enumerate()
             .for_each(|(n, fp)| {
-                for &(r, sign) in &adj[adj_off[n] as usize..adj_off[n + 1] as usize] {
-                    *fp += rf[r as usize] * sign;
+                for &e in &adj[adj_off[n] as usize..adj_off[n + 1] as usize] {
+                    // Plus on i's side, minus on j's (exactly the negation).
+                    let sign = if e & 1 == 0 { 1.0 } else { -1.0 };
+                    *fp += rf[(e >> 1) as usize] * sign;
                 }
             });
     }

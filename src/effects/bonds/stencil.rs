@@ -56,15 +56,17 @@ pub struct Stencil {
 
 impl Stencil {
     /// Takes the bonds it can hold out of `params` (fibre bonds of offset ≤ K_MAX, by
-    /// `is_fibre`) and returns the stencil and the rest.
+    /// `is_fibre`) and returns the stencil and the rest. The parameters are taken one by one:
+    /// a table of all of them (48 bytes a bond) would outweigh the stencil itself.
     pub fn split(
-        params: &[BondParam],
+        params: impl IntoIterator<Item = BondParam>,
         nodes: usize,
         is_fibre: impl Fn(usize) -> bool,
     ) -> (Self, Vec<BondParam>) {
         let mut rest = Vec::new();
         let mut slots: Vec<Slot> = Vec::new();
         for p in params {
+            let p = &p;
             let k = (p.j - p.i) as usize;
             // A second bond between the same two nodes (a data file may list a pair twice,
             // `bonds = "file"`) has no slot of its own: the general kernel takes it.
