@@ -13,7 +13,9 @@
 #      the list rebuild, 10⁶ nodes against the RVE);
 #   5. the peak RSS of the 10⁶-node run, three runs without frames and three with
 #      (`/usr/bin/time -v`), with each run's checks;
-#   6. `FOCUS=perinet::effects::vdw::Vdw::rebuild scripts/profile.sh` (needs linux-perf).
+#   6. what the heap holds at the 10⁶-node run's peak, `TOP=12 scripts/memory.sh`
+#      (needs heaptrack);
+#   7. `FOCUS=perinet::effects::vdw::Vdw::rebuild scripts/profile.sh` (needs linux-perf).
 # Nothing is written into the repository; scratch output goes under target/perf-series/.
 # Read the figures with the machine in mind: quote medians and the stamps beside them.
 set -uo pipefail
@@ -53,6 +55,9 @@ for scene in rve_1m rve_1m_frames; do
         END {printf "%s %d: %s kB, %.3f KiB per node, %s, %s\n", s, k, r, r / 1014235, w, c}'
   done
 done
+stamp "10^6 nodes, the heap at its peak"
+TOP=12 scripts/memory.sh scenes/rve_1m.toml 2>"$out/memory.err" ||
+  { cat "$out/memory.err" >&2; exit 1; }
 stamp "profile of the default run"
 # (the build's and perf's own messages go to profile.err, shown when the profile fails)
 FOCUS=perinet::effects::vdw::Vdw::rebuild TOP=12 scripts/profile.sh 2>"$out/profile.err" ||
