@@ -11,11 +11,11 @@
 #
 # The engine is the release build of the working tree (cargo build --release). Printed: the
 # peak heap, heaptrack's peak RSS (which includes heaptrack's own memory, so it is above an
-# untraced run's; /usr/bin/time -v gives that), the heap's
-# peak per node of the run (nodes from its summary.json), and the largest holders at the
-# peak. heaptrack charges each allocation to the stack that made it, so memory that is
-# reused (a Vec kept and refilled) is charged where it first grew. The run's output and the
-# trace stay in target/memory/. Needs heaptrack (Debian: apt-get install heaptrack).
+# untraced run's; /usr/bin/time -v gives that), the heap's peak per node of the run (nodes
+# from its summary.json), and the largest holders at the peak. heaptrack charges each block
+# to the call that allocated it, so a vector that grew is charged to the call that last grew
+# it (a row search, say, for rows a full build laid out). The run's output and the trace
+# stay in target/memory/. Needs heaptrack (Debian: apt-get install heaptrack).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SCENE=scenes/rve_1m.toml
