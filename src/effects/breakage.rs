@@ -70,6 +70,11 @@ impl BreakState {
         }
     }
 
+    /// The critical strain of the fibre bonds (and of every bond without one of its own).
+    pub fn fibre_strain(&self) -> f64 {
+        self.fibre_sc
+    }
+
     /// Critical strain of bond b of `topo` (the table this state was made for): its own
     /// (a crosslink's), else the fibres'.
     #[inline]

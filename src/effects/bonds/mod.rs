@@ -28,7 +28,7 @@ use crate::network::topology::Topology;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use stencil::Stencil;
+use stencil::{Stencil, Strains};
 
 /// Name of the bonds' cut-force part (`force_x_bond_pN`).
 pub const NAME: &str = "bond";
@@ -295,7 +295,13 @@ impl Bonds {
         let nodes = ctx.net.nodes();
         let topo = ctx.topo;
         let params = (0..self.len()).map(|b| self.param(topo, b));
-        let (stencil, rest) = Stencil::split(params, nodes, |b| topo.kind[b] == BondKind::Fibre);
+        let strains = Strains {
+            crit: ctx.breaks.map_or(f64::INFINITY, |s| s.fibre_strain()),
+            contact: self.contact.map_or(f64::NEG_INFINITY, |c| c.strain),
+            floor: self.floor,
+        };
+        let is_fibre = |b| topo.kind[b] == BondKind::Fibre;
+        let (stencil, rest) = Stencil::split(params, nodes, strains, is_fibre);
         self.stencil = stencil;
         let chunk_of = |i: u32| i as usize / NODE_CHUNK;
         let (mut local, remote): (Vec<BondParam>, Vec<BondParam>) =

@@ -29,10 +29,6 @@ struct Slot {
     r0: Vec<f64>,
     /// Spring constant; 0 where there is no bond.
     stiff: Vec<f64>,
-    /// Stretch past which the bond breaks (∞ without breakage or bond).
-    dcrit: Vec<f64>,
-    /// Stretch below which contact acts (−∞ without contact or bond).
-    dcont: Vec<f64>,
     /// 1 while intact, 0 once broken (or where there is no bond).
     alive: Vec<f64>,
     /// Bond index in the shared table, `u32::MAX` where there is no bond.
@@ -48,19 +44,55 @@ pub struct Fresh {
     node: u32,
 }
 
+/// The strains every stencil bond shares: its stretch thresholds are these times its
+/// effective length ℓ = max(r0, floor), found in the pass, not stored per bond (two f64 per
+/// node and offset less: 48 bytes a node with three offsets).
+#[derive(Debug, Clone, Copy)]
+pub struct Strains {
+    /// Critical strain s_c (∞ without breakage).
+    pub crit: f64,
+    /// Contact strain s_k (−∞ without contact).
+    pub contact: f64,
+    /// Floor of the effective length (nm).
+    pub floor: f64,
+}
+
+impl Default for Strains {
+    fn default() -> Self {
+        Strains {
+            crit: f64::INFINITY,
+            contact: f64::NEG_INFINITY,
+            floor: 0.0,
+        }
+    }
+}
+
+impl Strains {
+    /// The stretches past which a bond of reference length r0 breaks (s_c ℓ) and below
+    /// which contact acts (s_k ℓ): the products the bond table's own thresholds are.
+    #[inline(always)]
+    fn thresholds(&self, r0: f64) -> (f64, f64) {
+        let l = r0.max(self.floor);
+        (self.crit * l, self.contact * l)
+    }
+}
+
 #[derive(Debug, Clone, Default)]
 pub struct Stencil {
     nodes: usize,
     slots: Vec<Slot>,
+    strains: Strains,
 }
 
 impl Stencil {
     /// Takes the bonds it can hold out of `params` (fibre bonds of offset ≤ K_MAX, by
-    /// `is_fibre`) and returns the stencil and the rest. The parameters are taken one by one:
-    /// a table of all of them (48 bytes a bond) would outweigh the stencil itself.
+    /// `is_fibre`, whose thresholds are `strains`' for their length) and returns the stencil
+    /// and the rest. The parameters are taken one by one: a table of all of them (48 bytes a
+    /// bond) would outweigh the stencil itself.
     pub fn split(
         params: impl IntoIterator<Item = BondParam>,
         nodes: usize,
+        strains: Strains,
         is_fibre: impl Fn(usize) -> bool,
     ) -> (Self, Vec<BondParam>) {
         let mut rest = Vec::new();
@@ -74,7 +106,10 @@ impl Stencil {
                 && slots
                     .get(k - 1)
                     .is_some_and(|s| s.bond[p.i as usize] != u32::MAX);
-            if !is_fibre(p.b as usize) || k == 0 || k > K_MAX || taken {
+            // A bond whose thresholds are not the shared strains' (a critical strain of its
+            // own) stays in the general kernel too.
+            let shared = strains.thresholds(p.r0) == (p.dr_crit, p.dr_contact);
+            if !is_fibre(p.b as usize) || k == 0 || k > K_MAX || taken || !shared {
                 rest.push(*p);
                 continue;
             }
@@ -82,8 +117,6 @@ impl Stencil {
                 slots.push(Slot {
                     r0: vec![0.0; nodes],
                     stiff: vec![0.0; nodes],
-                    dcrit: vec![f64::INFINITY; nodes],
-                    dcont: vec![f64::NEG_INFINITY; nodes],
                     alive: vec![0.0; nodes],
                     bond: vec![u32::MAX; nodes],
                 });
@@ -91,12 +124,15 @@ impl Stencil {
             let (s, i) = (&mut slots[k - 1], p.i as usize);
             s.r0[i] = p.r0;
             s.stiff[i] = p.k;
-            s.dcrit[i] = p.dr_crit;
-            s.dcont[i] = p.dr_contact;
             s.alive[i] = 1.0;
             s.bond[i] = p.b;
         }
-        (Stencil { nodes, slots }, rest)
+        let stencil = Stencil {
+            nodes,
+            slots,
+            strains,
+        };
+        (stencil, rest)
     }
 
     /// Marks the bonds broken in the shared break state as broken here too (checkpoint
@@ -227,9 +263,8 @@ impl Stencil {
                     zs: &zs[..m + k],
                     r0: &s.r0[b0..b0 + m],
                     stiff: &s.stiff[b0..b0 + m],
-                    dcrit: &s.dcrit[b0..b0 + m],
-                    dcont: &s.dcont[b0..b0 + m],
                     alive: &s.alive[b0..b0 + m],
+                    strains: self.strains,
                 },
                 k,
                 kappa,
@@ -244,7 +279,7 @@ impl Stencil {
                     let i = b0 + t;
                     let d = Vector3::new(xs[t + k] - xs[t], ys[t + k] - ys[t], zs[t + k] - zs[t]);
                     let dr = d.norm() - s.r0[i];
-                    if s.alive[i] > 0.5 && dr > s.dcrit[i] {
+                    if s.alive[i] > 0.5 && dr > self.strains.thresholds(s.r0[i]).0 {
                         fresh.push(Fresh {
                             bond: s.bond[i],
                             dr,
@@ -266,9 +301,8 @@ struct Arrays<'a> {
     zs: &'a [f64],
     r0: &'a [f64],
     stiff: &'a [f64],
-    dcrit: &'a [f64],
-    dcont: &'a [f64],
     alive: &'a [f64],
+    strains: Strains,
 }
 
 /// The forces on node i of bonds (i, i + k) for the i of the arrays, into g; returns whether
@@ -287,13 +321,7 @@ fn bond_pass<const BREAK: bool, const CONTACT: bool>(
     let (gx, gy, gz) = (&mut g.0[..m], &mut g.1[..m], &mut g.2[..m]);
     let (xi, yi, zi) = (&a.xs[..m], &a.ys[..m], &a.zs[..m]);
     let (xj, yj, zj) = (&a.xs[k..k + m], &a.ys[k..k + m], &a.zs[k..k + m]);
-    let (r0, stiff, dcrit, dcont, alive) = (
-        &a.r0[..m],
-        &a.stiff[..m],
-        &a.dcrit[..m],
-        &a.dcont[..m],
-        &a.alive[..m],
-    );
+    let (r0, stiff, alive) = (&a.r0[..m], &a.stiff[..m], &a.alive[..m]);
     let mut any = false;
     for t in 0..m {
         let dx = xj[t] - xi[t];
@@ -301,15 +329,16 @@ fn bond_pass<const BREAK: bool, const CONTACT: bool>(
         let dz = zj[t] - zi[t];
         let r = (dx * dx + dy * dy + dz * dz).sqrt();
         let dr = r - r0[t];
+        let (dcrit, dcont) = a.strains.thresholds(r0[t]);
         let mut live = alive[t];
         if BREAK {
-            let breaks = (live > 0.5) & (dr > dcrit[t]);
+            let breaks = (live > 0.5) & (dr > dcrit);
             any |= breaks;
             live = if breaks { 0.0 } else { live };
         }
         let mut mag = dr * live;
         if CONTACT {
-            mag += kappa * (dr - dcont[t]).min(0.0);
+            mag += kappa * (dr - dcont).min(0.0);
         }
         let q = stiff[t] * mag / r;
         let s = if r > 0.0 { q } else { 0.0 };
@@ -348,8 +377,12 @@ mod tests {
         x[7 + k] = x[7]; // coincident: bond 7 has no direction
         let r0: Vec<f64> = (0..m).map(|_| rng.gen_range(0.7..1.3)).collect();
         let stiff: Vec<f64> = (0..m).map(|_| rng.gen_range(1.0..50.0)).collect();
-        let dcrit: Vec<f64> = (0..m).map(|_| rng.gen_range(0.0..0.3)).collect();
-        let dcont: Vec<f64> = (0..m).map(|_| rng.gen_range(-0.3..0.0)).collect();
+        // Thresholds 0.15 ℓ and −0.15 ℓ, ℓ = max(r0, 0.9): some bonds on the floor.
+        let strains = Strains {
+            crit: 0.15,
+            contact: -0.15,
+            floor: 0.9,
+        };
         let alive: Vec<f64> = (0..m).map(|t| if t % 5 == 3 { 0.0 } else { 1.0 }).collect();
         let (xs, ys, zs): (Vec<f64>, Vec<f64>, Vec<f64>) = (
             x.iter().map(|p| p.x).collect(),
@@ -384,9 +417,14 @@ mod tests {
                     b: t as u32,
                     r0: a.r0[t],
                     k: a.stiff[t],
-                    dr_crit: if BREAK { a.dcrit[t] } else { f64::INFINITY },
+                    // The bond table's products (`Bonds::new`), written out here.
+                    dr_crit: if BREAK {
+                        0.15 * a.r0[t].max(0.9)
+                    } else {
+                        f64::INFINITY
+                    },
                     dr_contact: if CONTACT {
-                        a.dcont[t]
+                        -0.15 * a.r0[t].max(0.9)
                     } else {
                         f64::NEG_INFINITY
                     },
@@ -425,18 +463,46 @@ mod tests {
             zs: &zs,
             r0: &r0,
             stiff: &stiff,
-            dcrit: &dcrit,
-            dcont: &dcont,
             alive: &alive,
+            strains,
         };
         let (breaking, contact) = check::<true, true>(a, &x, &topo, k, kappa);
         check::<true, false>(a, &x, &topo, k, kappa);
         check::<false, true>(a, &x, &topo, k, kappa);
         check::<false, false>(a, &x, &topo, k, kappa);
-        // The cases the test is for did occur.
+        // The cases the test is for did occur, on and off the floor.
         assert!(
             breaking > 0 && contact > 0,
             "{breaking} breaking, {contact} in contact"
         );
+        assert!(r0.iter().any(|&r| r < 0.9) && r0.iter().any(|&r| r > 0.9));
+    }
+
+    /// A fibre bond whose thresholds are not the shared strains' for its length (a critical
+    /// strain of its own) is left to the general kernel; the others join the stencil.
+    #[test]
+    fn a_bond_with_thresholds_of_its_own_stays_out_of_the_stencil() {
+        let strains = Strains {
+            crit: 0.1,
+            contact: f64::NEG_INFINITY,
+            floor: 0.0,
+        };
+        let bond = |b: u32, i: u32, j: u32, sc: f64| BondParam {
+            i,
+            j,
+            b,
+            r0: 1.0,
+            k: 1.0,
+            dr_crit: sc * 1.0,
+            dr_contact: f64::NEG_INFINITY,
+        };
+        let params = [bond(0, 0, 1, 0.1), bond(1, 1, 2, 0.2), bond(2, 1, 3, 0.1)];
+        let (stencil, rest) = Stencil::split(params, 4, strains, |_| true);
+        assert_eq!(rest.len(), 1);
+        assert_eq!(rest[0].b, 1);
+        assert_eq!(stencil.slots.len(), 2);
+        assert_eq!(stencil.slots[0].bond[0], 0);
+        assert_eq!(stencil.slots[0].bond[1], u32::MAX);
+        assert_eq!(stencil.slots[1].bond[1], 2);
     }
 }
