@@ -98,7 +98,6 @@ impl Stencil {
         let mut rest = Vec::new();
         let mut slots: Vec<Slot> = Vec::new();
         for p in params {
-            let p = &p;
             let k = (p.j - p.i) as usize;
             // A second bond between the same two nodes (a data file may list a pair twice,
             // `bonds = "file"`) has no slot of its own: the general kernel takes it.
@@ -110,7 +109,7 @@ impl Stencil {
             // own) stays in the general kernel too.
             let shared = strains.thresholds(p.r0) == (p.dr_crit, p.dr_contact);
             if !is_fibre(p.b as usize) || k == 0 || k > K_MAX || taken || !shared {
-                rest.push(*p);
+                rest.push(p);
                 continue;
             }
             while slots.len() < k {
