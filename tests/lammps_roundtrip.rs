@@ -128,7 +128,7 @@ fn binned_types_are_within_tolerance_and_read_back() {
         assert_eq!(rb.stiffness(k), 2.0 * law.k, "bond {k}: k = 2K of its type");
         assert_eq!(r.topo.r0[k], law.r0);
         assert_eq!(
-            r.topo.r0[k] + rb.critical_stretch(k),
+            r.topo.r0[k] + rb.critical_stretch(&r.topo, k),
             law.rmax.unwrap(),
             "bond {k}: the deck's critical length"
         );

@@ -47,7 +47,7 @@ fn a_scene_without_breakage_keeps_no_break_bookkeeping() {
     let mut s: Simulation = simulation(&bonds_only());
     assert!(s.model.breaks.is_none(), "break flags exist");
     let b = s.model.get::<Bonds>().unwrap();
-    assert!(b.critical_stretch(0).is_infinite());
+    assert!(b.critical_stretch(&s.model.topo, 0).is_infinite());
     assert!(b.contact().is_none());
     // (The topology still draws a critical strain per crosslink — `topo.crit` — whether or
     // not breakage is on; the bonds ignore it. Observed, not asserted.)

@@ -38,7 +38,7 @@ fn crosslinks_break_at_their_own_draws_and_fibre_bonds_at_the_scene_value() {
             }
         };
         assert_eq!(
-            b.critical_stretch(k),
+            b.critical_stretch(topo, k),
             sc * b.effective_length(topo, k),
             "bond {k}"
         );

@@ -108,8 +108,10 @@ pub struct Bonds {
     floor: f64,
     /// Spring constant k (pN/nm).
     k: Vec<f64>,
-    /// Stretch r − r0 past which each bond breaks, s_c ℓ (infinite without breakage).
-    dr_crit: Vec<f64>,
+    /// The fibres' critical strain s_c, None without breakage. A bond's critical stretch
+    /// s_c ℓ is found from it (or from its own, a crosslink's) when needed, not kept per bond:
+    /// the kernels hold their own copies.
+    fibre_strain: Option<f64>,
     contact: Option<ContactLaw>,
     /// The bonds along fibres, as a stencil over the nodes.
     stencil: Stencil,
@@ -246,20 +248,13 @@ impl Bonds {
                 (k, Some(mm), Some(cal.report), cal.warnings)
             }
         };
-        let dr_crit: Vec<f64> = (0..topo.len())
-            .map(|b| {
-                ctx.breaks.map_or(f64::INFINITY, |state| {
-                    state.critical_strain(topo, b) * effective_length(topo.r0[b], floor)
-                })
-            })
-            .collect();
         let mut bonds = Bonds {
             micromodulus: mm,
             calibration,
             warnings,
             floor,
             k,
-            dr_crit,
+            fibre_strain: ctx.breaks.map(|state| state.fibre_strain()),
             contact,
             stencil: Stencil::default(),
             local: Vec::new(),
@@ -285,7 +280,7 @@ impl Bonds {
             b: b as u32,
             r0: topo.r0[b],
             k: self.k[b],
-            dr_crit: self.dr_crit[b],
+            dr_crit: self.critical_stretch(topo, b),
             dr_contact: self.contact.map_or(f64::NEG_INFINITY, |c| c.strain * l_eff),
         }
     }
@@ -377,9 +372,12 @@ impl Bonds {
         effective_length(topo.r0[b], self.floor)
     }
 
-    /// Stretch r − r0 past which bond b breaks (s_c ℓ); infinite without breakage.
-    pub fn critical_stretch(&self, b: usize) -> f64 {
-        self.dr_crit[b]
+    /// Stretch r − r0 past which bond b of `topo` breaks (s_c ℓ, with a crosslink's own
+    /// s_c); infinite without breakage.
+    pub fn critical_stretch(&self, topo: &Topology, b: usize) -> f64 {
+        self.fibre_strain.map_or(f64::INFINITY, |sc| {
+            topo.crit(b).unwrap_or(sc) * self.effective_length(topo, b)
+        })
     }
 
     /// Force on `pairs[b].0` from `pairs[b].1` of `topo` at positions x, without breaking
@@ -538,23 +536,27 @@ impl Effect for Bonds {
             .enumerate()
             .for_each(|(p, o)| {
                 for b in ctx.topo.incident(p) {
-                    let bp = &self.param(ctx.topo, b);
-                    let q = if bp.i as usize == p { bp.j } else { bp.i } as usize;
+                    let (i, j) = ctx.topo.pairs[b];
+                    let q = if i as usize == p { j } else { i } as usize;
                     let d = x[q] - x[p];
                     let r = d.norm();
-                    let dr = r - bp.r0;
+                    let dr = r - ctx.topo.r0[b];
                     let alive = if ctx.breaks.is_some_and(|s| s.is_broken(b)) {
                         0.0
                     } else {
                         1.0
                     };
                     let (mut axial, mut mag) = (alive, alive * dr);
-                    if self.contact.is_some() && dr < bp.dr_contact {
-                        axial += kappa;
-                        mag += kappa * (dr - bp.dr_contact);
+                    if let Some(c) = &self.contact {
+                        let onset = c.strain * self.effective_length(ctx.topo, b);
+                        if dr < onset {
+                            axial += kappa;
+                            mag += kappa * (dr - onset);
+                        }
                     }
                     let transverse = if r > 0.0 { mag / r } else { 0.0 };
-                    *o += super::pair_stiffness_product(d, axial, transverse, v[p] - v[q]) * bp.k;
+                    *o += super::pair_stiffness_product(d, axial, transverse, v[p] - v[q])
+                        * self.k[b];
                 }
             });
         true
@@ -631,7 +633,7 @@ impl Effect for Bonds {
                 .topo
                 .incident(p)
                 .filter(|&b| !state.is_broken(b))
-                .map(|b| self.k[b] * self.dr_crit[b])
+                .map(|b| self.k[b] * self.critical_stretch(ctx.topo, b))
                 .fold(f64::INFINITY, f64::min);
             let ratio = fp.norm() / weakest;
             if ratio > 1.0 {

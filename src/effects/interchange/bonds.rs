@@ -90,7 +90,7 @@ pub fn exact_laws(bonds: &Bonds, topo: &Topology) -> Vec<BondType> {
     (0..bonds.len())
         .map(|b| {
             let r0 = topo.r0[b];
-            let dr = bonds.critical_stretch(b);
+            let dr = bonds.critical_stretch(topo, b);
             BondType {
                 k: 0.5 * bonds.stiffness(b),
                 r0,
