@@ -113,6 +113,9 @@ pub struct Bonds {
     /// the kernels hold their own copies.
     fibre_strain: Option<f64>,
     contact: Option<ContactLaw>,
+    /// Per node, the Silling–Askari share of its bonds ([`Bonds::node_stiffness`]): constant
+    /// over a run (broken bonds count too), so found once.
+    node_k: Vec<f64>,
     /// The bonds along fibres, as a stencil over the nodes.
     stencil: Stencil,
     /// Local bonds grouped by node chunk: chunk c owns `local[local_off[c]..local_off[c+1]]`.
@@ -256,6 +259,7 @@ impl Bonds {
             k,
             fibre_strain: ctx.breaks.map(|state| state.fibre_strain()),
             contact,
+            node_k: Vec::new(),
             stencil: Stencil::default(),
             local: Vec::new(),
             local_off: Vec::new(),
@@ -266,6 +270,11 @@ impl Bonds {
             cross: [Vec::new(), Vec::new()],
         };
         bonds.lay_out(ctx);
+        bonds.node_k = (0..ctx.net.nodes())
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .map(|p| bonds.node_stiffness(ctx, p))
+            .collect();
         bonds
     }
 
@@ -507,18 +516,18 @@ impl Effect for Bonds {
     }
 
     /// Sum over node p's bonds of the largest tangent stiffness, k (1 + κ) with contact.
-    fn add_stiffness(&self, _x: &[Vector3<f64>], ctx: &Ctx, k: &mut [f64]) {
+    fn add_stiffness(&self, _x: &[Vector3<f64>], _ctx: &Ctx, k: &mut [f64]) {
         k.par_iter_mut()
             .with_min_len(MIN_LEN)
             .enumerate()
-            .for_each(|(p, kp)| *kp += self.node_stiffness(ctx, p));
+            .for_each(|(p, kp)| *kp += self.node_k[p]);
     }
 
-    fn add_stiffness_at(&self, _x: &[Vector3<f64>], ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
+    fn add_stiffness_at(&self, _x: &[Vector3<f64>], _ctx: &Ctx, nodes: &[u32], k: &mut [f64]) {
         k.par_iter_mut()
             .zip(nodes.par_iter())
             .with_min_len(super::MIN_LEN_NODES_AT)
-            .for_each(|(kp, &p)| *kp += self.node_stiffness(ctx, p as usize));
+            .for_each(|(kp, &p)| *kp += self.node_k[p as usize]);
     }
 
     /// Per bond at p: axial stiffness k (intact) plus κk in the contact branch; transverse
