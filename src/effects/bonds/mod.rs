@@ -282,7 +282,6 @@ impl Bonds {
     /// (built when needed, not kept: the kernels hold their own copies).
     #[inline]
     fn param(&self, topo: &Topology, b: usize) -> BondParam {
-        let l_eff = self.effective_length(topo, b);
         BondParam {
             i: topo.pairs[b].0,
             j: topo.pairs[b].1,
@@ -290,7 +289,7 @@ impl Bonds {
             r0: topo.r0[b],
             k: self.k[b],
             dr_crit: self.critical_stretch(topo, b),
-            dr_contact: self.contact.map_or(f64::NEG_INFINITY, |c| c.strain * l_eff),
+            dr_contact: self.contact_onset(topo, b),
         }
     }
 
@@ -300,7 +299,7 @@ impl Bonds {
         let topo = ctx.topo;
         let params = (0..self.len()).map(|b| self.param(topo, b));
         let strains = Strains {
-            crit: ctx.breaks.map_or(f64::INFINITY, |s| s.fibre_strain()),
+            crit: self.fibre_strain.unwrap_or(f64::INFINITY),
             contact: self.contact.map_or(f64::NEG_INFINITY, |c| c.strain),
             floor: self.floor,
         };
@@ -386,6 +385,14 @@ impl Bonds {
     pub fn critical_stretch(&self, topo: &Topology, b: usize) -> f64 {
         self.fibre_strain.map_or(f64::INFINITY, |sc| {
             topo.crit(b).unwrap_or(sc) * self.effective_length(topo, b)
+        })
+    }
+
+    /// Stretch r − r0 of bond b of `topo` below which contact acts (s_k ℓ); −∞ without
+    /// contact.
+    fn contact_onset(&self, topo: &Topology, b: usize) -> f64 {
+        self.contact.map_or(f64::NEG_INFINITY, |c| {
+            c.strain * self.effective_length(topo, b)
         })
     }
 
@@ -556,12 +563,10 @@ impl Effect for Bonds {
                         1.0
                     };
                     let (mut axial, mut mag) = (alive, alive * dr);
-                    if let Some(c) = &self.contact {
-                        let onset = c.strain * self.effective_length(ctx.topo, b);
-                        if dr < onset {
-                            axial += kappa;
-                            mag += kappa * (dr - onset);
-                        }
+                    let onset = self.contact_onset(ctx.topo, b);
+                    if self.contact.is_some() && dr < onset {
+                        axial += kappa;
+                        mag += kappa * (dr - onset);
                     }
                     let transverse = if r > 0.0 { mag / r } else { 0.0 };
                     *o += super::pair_stiffness_product(d, axial, transverse, v[p] - v[q])

@@ -72,7 +72,7 @@ impl Strains {
     /// which contact acts (s_k ℓ): the products the bond table's own thresholds are.
     #[inline(always)]
     fn thresholds(&self, r0: f64) -> (f64, f64) {
-        let l = r0.max(self.floor);
+        let l = super::effective_length(r0, self.floor);
         (self.crit * l, self.contact * l)
     }
 }
