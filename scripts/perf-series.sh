@@ -5,7 +5,8 @@
 #
 #   scripts/perf-series.sh            # about 30 min on the 2-core machine; prints only
 #
-#   1. the default run, `perinet bench --run --repeat 3`, on 2 threads then on 1;
+#   1. the default run, `perinet bench --run`, three times on 2 threads and three on 1, in
+#      turns, with the medians of each phase and their ratio;
 #   2. the spectral S2 run (`perinet run scenes/s2_spectral.toml`, 2 threads);
 #   3. `STEPS=2000 REPEAT=3 FULL_STEPS=100 scripts/bench-lammps.sh` (perinet beside LAMMPS);
 #   4. `perinet bench scenes/rve_1m.toml --threads 2 --repeat 5` four times, interleaved with
@@ -32,10 +33,37 @@ stamp() {
   load_start
   echo "== $1  $(date +%T)  load $LOAD"
 }
-stamp "default run, 2 threads"
-$P bench --run --repeat 3 --threads 2 2>&1 | tail -13
-stamp "default run, 1 thread"
-$P bench --run --repeat 3 --threads 1 2>&1 | tail -13
+# Three runs on each thread count, taken in turns (2, 1, 2, 1, 2, 1), so that a change of the
+# machine's speed falls on both and not on one side of their ratio.
+for k in 1 2 3; do
+  for t in 2 1; do
+    stamp "default run, $t thread(s), turn $k"
+    $P bench --run --repeat 1 --threads "$t" 2>&1 | tail -12 | tee "$out/run_t${t}_$k.txt"
+  done
+done
+echo "== default run, medians of the three turns"
+python3 - "$out" <<'PY'
+import statistics, sys
+phases, med = [], {}
+for t in (2, 1):
+    runs = []
+    for k in (1, 2, 3):
+        row = {}
+        for line in open(f"{sys.argv[1]}/run_t{t}_{k}.txt"):
+            if line.startswith("scene"):
+                continue
+            name, rest = line.split(":", 1)
+            row[name] = float(rest.split()[0])
+            if name not in phases:
+                phases.append(name)
+        runs.append(row)
+    med[t] = {p: statistics.median(r[p] for r in runs) for p in phases}
+    print(f"{t} thread(s): runs " + ", ".join(f"{r['run']:.1f}" for r in runs) + " s")
+print(f"{'phase':14} {'2 threads':>10} {'1 thread':>10} {'1t / 2t':>8}")
+for p in phases:
+    a, b = med[2][p], med[1][p]
+    print(f"{p:14} {a:10.3f} {b:10.3f} {b / a if a > 0 else float('nan'):8.2f}")
+PY
 stamp "spectral S2, 2 threads"
 $P run scenes/s2_spectral.toml --out "$out/spectral" --quiet --threads 2 2>&1 | grep -E "^(peak|checks)"
 python3 -c "import json, sys; d = json.load(open(sys.argv[1])); print('wall', round(d['wall_s'], 1), 's,', d['steps'], 'steps; engine', d['engine'])" "$out/spectral/summary.json"
