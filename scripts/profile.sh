@@ -95,11 +95,12 @@ yield_share = sum(float(l.split()[0].rstrip("%")) for l in open(f"{work}/self.tx
 print(f"\nsched_yield (self, all threads): {yield_share:.2f} % of all samples")
 if not focus:
     sys.exit(0)
-# perf script: a line "tid" per sample, then its frames (ip symbol), the leaf first.
+# perf script: a line "tid" per sample (padded with spaces to perf's width), then its frames
+# (a tab, ip and symbol), the leaf first.
 tid = int(stepping.split(":")[0])
 samples, chain, this = [], None, None
 for line in open(f"{work}/script.txt"):
-    if line[:1] not in ("\t", " "):
+    if not line.startswith("\t"):
         if line.strip():
             this = int(line.split()[0]) == tid
             chain = []
