@@ -5,7 +5,11 @@
 #
 # REF is checked out in a git worktree WORK/tree-SHA (kept for the next call) and built in its
 # own target folder WORK/target-SHA; the working tree is built in CARGO_TARGET_DIR (default
-# target/).
+# target/). NEW_CARGO_ENV (words VAR=value, no spaces within a value) is the environment of
+# the working tree's build only, so that a build setting can be compared with the same
+# source (give such a build its own CARGO_TARGET_DIR, or cargo rebuilds the default one):
+#   NEW_CARGO_ENV="CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1" CARGO_TARGET_DIR=target/cgu1 \
+#     scripts/bench-ab.sh HEAD
 build_engines() {
   local ref=$1 work=$2 target tree
   target=$(realpath -m "${CARGO_TARGET_DIR:-target}")
@@ -16,7 +20,8 @@ build_engines() {
     git worktree add --detach "$tree" "$SHA" >/dev/null
   fi
   (cd "$tree" && CARGO_TARGET_DIR="$work/target-$SHA" cargo build --release -q --bin perinet)
-  cargo build --release -q --bin perinet
+  # shellcheck disable=SC2086 # NEW_CARGO_ENV is a list of words
+  env ${NEW_CARGO_ENV:-} cargo build --release -q --bin perinet
   REF_BIN=$work/target-$SHA/release/perinet
   NEW_BIN=$target/release/perinet
 }
