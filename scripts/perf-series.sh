@@ -7,7 +7,8 @@
 #
 #   1. the default run, `perinet bench --run`, three times on 2 threads and three on 1, in
 #      turns, with the medians of each phase and their ratio;
-#   2. the spectral S2 run (`perinet run scenes/s2_spectral.toml`, 2 threads);
+#   2. the spectral S2 run (`perinet run scenes/s2_spectral.toml`, 2 threads), and three
+#      runs of S2 with the vdW forces every 3 steps (`scenes/s2_vdw_every3.toml`, 2 threads);
 #   3. `STEPS=2000 REPEAT=3 FULL_STEPS=100 scripts/bench-lammps.sh` (perinet beside LAMMPS);
 #   4. `perinet bench scenes/rve_1m.toml --threads 2 --repeat 5` four times, interleaved with
 #      five `perinet bench --threads 2 --repeat 5` on the built-in S2 (ns per node-step and
@@ -67,6 +68,12 @@ PY
 stamp "spectral S2, 2 threads"
 $P run scenes/s2_spectral.toml --out "$out/spectral" --quiet --threads 2 2>&1 | grep -E "^(peak|checks)"
 python3 -c "import json, sys; d = json.load(open(sys.argv[1])); print('wall', round(d['wall_s'], 1), 's,', d['steps'], 'steps; engine', d['engine'])" "$out/spectral/summary.json"
+for k in 1 2 3; do
+  stamp "S2 with the vdW forces every 3 steps, 2 threads, run $k"
+  $P run scenes/s2_vdw_every3.toml --out "$out/every3" --quiet --threads 2 2>&1 | grep -E "^(peak|checks)"
+  python3 -c "import json, sys; d = json.load(open(sys.argv[1])); t = d['timing']; e = {x['name']: x for x in t['effects']}
+print('wall', round(d['wall_s'], 1), 's,', d['steps'], 'steps; vdW upkeep', round(e['vdw']['upkeep_s'], 1), 's, vdW forces', round(e['vdw']['forces_s'], 1), 's, bonds', round(e['bond']['forces_s'], 1), 's; residual / grip work', '%.3g' % d['checks']['residual_over_grip_work'], '; broken', d['broken_bonds'], '; bounds: bonds', d['dt_bound_ns'], 'ns, vdW', d['dt_bound_vdw_ns'], 'ns (lowest met', d['dt_bound_vdw_lowest_ns'], 'ns), outer step', d['dt_ns'], 'ns')" "$out/every3/summary.json"
+done
 stamp "bench-lammps"
 STEPS=2000 REPEAT=3 FULL_STEPS=100 scripts/bench-lammps.sh 2>&1 | tail -9
 stamp "10^6 nodes against S2, interleaved"

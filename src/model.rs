@@ -312,6 +312,22 @@ impl Model {
         motion: Option<Motion>,
         forces: &mut [Vector3<f64>],
     ) -> bool {
+        self.forces_of(x, motion, forces, |_| true, true)
+    }
+
+    /// As [`Model::forces_after`] for the effects `pick` names only, into `forces` (multiple
+    /// time stepping evaluates the vdW forces apart from the others). `fast`: the evaluation
+    /// of the effects that break bonds, which starts a break evaluation and runs every
+    /// effect's `after_forces` (an effect that follows the breaks, as vdW does, sees each
+    /// evaluation's); otherwise only the picked effects' upkeep and forces run.
+    pub fn forces_of(
+        &mut self,
+        x: &[Vector3<f64>],
+        motion: Option<Motion>,
+        forces: &mut [Vector3<f64>],
+        pick: impl Fn(&str) -> bool,
+        fast: bool,
+    ) -> bool {
         use std::time::Instant;
         forces
             .par_iter_mut()
@@ -327,19 +343,25 @@ impl Model {
             motion,
         };
         let effects = &mut self.effects;
-        if let Some(state) = ctx.breaks {
+        if let Some(state) = ctx.breaks.filter(|_| fast) {
             state.begin_evaluation();
         }
         let mut changed = false;
         for (e, c) in effects.iter_mut().zip(clocks.iter_mut()) {
-            let t = Instant::now();
-            changed |= e.update(x, &ctx);
-            c.upkeep_s += t.elapsed().as_secs_f64();
+            if pick(e.name()) {
+                let t = Instant::now();
+                changed |= e.update(x, &ctx);
+                c.upkeep_s += t.elapsed().as_secs_f64();
+            }
         }
         for (e, c) in effects.iter_mut().zip(clocks.iter_mut()) {
             let t = Instant::now();
-            e.add_forces(x, &ctx, forces);
-            e.after_forces(x, &ctx);
+            if pick(e.name()) {
+                e.add_forces(x, &ctx, forces);
+            }
+            if fast {
+                e.after_forces(x, &ctx);
+            }
             c.forces_s += t.elapsed().as_secs_f64();
         }
         changed

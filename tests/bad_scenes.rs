@@ -410,6 +410,32 @@ const CASES: &[Case] = &[
         names_scene: true,
     },
     Case {
+        file: "run_vdw_every_zero",
+        fragments: &["field `run.vdw_every` = 0", "1 to 8 steps"],
+        names_scene: true,
+    },
+    Case {
+        file: "run_vdw_every_above_eight",
+        fragments: &["field `run.vdw_every` = 9", "1 to 8 steps"],
+        names_scene: true,
+    },
+    Case {
+        file: "run_vdw_every_spectral",
+        fragments: &[
+            "field `run.vdw_every` = 2",
+            "1 with `run.step_bound = \"spectral\"`",
+        ],
+        names_scene: true,
+    },
+    Case {
+        file: "run_vdw_every_without_vdw",
+        fragments: &[
+            "field `run.vdw_every` = 2",
+            "1 in a scene without `[effects.vdw]`",
+        ],
+        names_scene: true,
+    },
+    Case {
         file: "relax_step_factor_zero",
         fragments: &["field `relax.step_factor` = 0", "in (0, 10]"],
         names_scene: true,

@@ -78,6 +78,15 @@ fn killed_and_resumed_spectral_run_gives_identical_history() {
     assert!(changes > 0, "the step never changed: the test did not test");
 }
 
+/// Under multiple time stepping (`run.vdw_every`) the checkpoint carries the fast and the
+/// slow forces apart, and a resumed run continues on the same bits.
+#[test]
+fn killed_and_resumed_multiple_time_step_run_gives_identical_history() {
+    let scene = SCENE.replace("[run]\n", "[run]\nvdw_every = 3\n");
+    let s = killed_and_resumed(&scene);
+    assert_eq!(s["vdw_every"].as_u64(), Some(3), "the run did not step so");
+}
+
 /// Kills and resumes a run of `text`; returns the resumed run's summary.
 fn killed_and_resumed(text: &str) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();

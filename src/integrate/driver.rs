@@ -54,7 +54,19 @@ pub struct Summary {
     pub scene: String,
     pub threads: usize,
     pub steps: u64,
+    /// The run's step (ns): under multiple time stepping the outer one.
     pub dt_ns: f64,
+    /// Under multiple time stepping (`run.vdw_every` > 1): steps of the other effects per
+    /// vdW step, their step (the one the bounds below are for), and the vdW forces' own
+    /// bound at the reference state and the lowest met (the outer step's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vdw_every: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_inner_ns: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_bound_vdw_ns: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_bound_vdw_lowest_ns: Option<f64>,
     pub dt_bound_ns: Option<f64>,
     /// Lowest bound met during the run (when an effect's pairs changed) and when (ns).
     pub dt_bound_lowest_ns: Option<f64>,
@@ -570,7 +582,7 @@ fn run_in_pool(
     observer: &mut (dyn FnMut(&Simulation) -> ControlFlow<String> + Send),
 ) -> Result<Summary> {
     let mut sim = Simulation::from_scene(scene)?;
-    let dt = sim.dt;
+    let dt = sim.time_step.inner(sim.dt);
     if let Some(b) = sim.time_step.bound.filter(|&b| dt > b) {
         eprintln!("warning: time step {dt} ns is above the stable bound {b} ns (allow_unstable_dt = true)");
     }
@@ -704,7 +716,11 @@ fn step_loop(
 /// interacting pairs changed and the bound fell below the step (vdW contact forming), with
 /// the setting that would have avoided it.
 fn step_warning(scene: &LoadedScene, sim: &Simulation) -> Option<String> {
-    let dt = sim.dt;
+    // The step the bounds are for: under multiple time stepping the inner one.
+    let dt = sim.time_step.inner(sim.dt);
+    if let Some(w) = vdw_step_warning(sim) {
+        return Some(w);
+    }
     let at_start = sim.time_step.bound.filter(|&b| dt > b);
     let later = sim.bound_seen.filter(|&(b, _)| dt > b);
     let lowest = match (sim.time_step.bound, sim.bound_seen) {
@@ -772,6 +788,39 @@ fn step_warning(scene: &LoadedScene, sim: &Simulation) -> Option<String> {
     ))
 }
 
+/// Under multiple time stepping: the warning of a run whose outer step was above the vdW
+/// forces' own bound, at the start (`run.allow_unstable_dt`) or met during the run.
+fn vdw_step_warning(sim: &Simulation) -> Option<String> {
+    let (dt, k) = (sim.dt, sim.time_step.vdw_every);
+    if k <= 1 {
+        return None;
+    }
+    let at_start = sim
+        .time_step
+        .vdw_bound
+        .filter(|&b| dt > b)
+        .map(|b| (b, 0.0));
+    let later = sim.vdw_bound_seen.filter(|&(b, _)| dt > b);
+    let (b, t) = match (at_start, later) {
+        (Some(a), Some(l)) => {
+            if l.0 < a.0 {
+                l
+            } else {
+                a
+            }
+        }
+        (Some(a), None) => a,
+        (None, Some(l)) => l,
+        (None, None) => return None,
+    };
+    Some(format!(
+        "the outer step {dt} ns ({k} steps of {} ns, `run.vdw_every`) was above the vdW forces' \
+         stable bound {b} ns met at t = {t} ns; lower `run.vdw_every` to at most {}",
+        sim.time_step.inner(dt),
+        ((b / sim.time_step.inner(dt)).floor() as u64).max(1)
+    ))
+}
+
 /// The summary of a run that has ended (finished or stopped by `failure`).
 fn summarise(
     scene: &LoadedScene,
@@ -796,6 +845,10 @@ fn summarise(
         threads: rayon::current_num_threads(),
         steps: done,
         dt_ns: sim.dt,
+        vdw_every: (sim.time_step.vdw_every > 1).then_some(sim.time_step.vdw_every),
+        dt_inner_ns: (sim.time_step.vdw_every > 1).then(|| sim.time_step.inner(sim.dt)),
+        dt_bound_vdw_ns: sim.time_step.vdw_bound,
+        dt_bound_vdw_lowest_ns: sim.vdw_bound_seen.map(|b| b.0),
         dt_bound_ns: sim.time_step.bound,
         dt_bound_lowest_ns: sim.bound_seen.map(|b| b.0),
         dt_bound_lowest_time_ns: sim.bound_seen.map(|b| b.1),

@@ -47,6 +47,15 @@ pub struct Simulation {
     pub watch: Option<StepWatch>,
     /// Seconds spent outside the effects: integration, measurement, stable-bound rechecks.
     pub clock: StepClock,
+    /// Under multiple time stepping (`run.vdw_every` > 1; empty otherwise): the forces of
+    /// every effect but vdW at the current positions, and the vdW forces at the positions
+    /// of the last outer step's end (the same positions at a step's end). `state.f` is
+    /// their sum.
+    f_fast: Vec<Vector3<f64>>,
+    f_slow: Vec<Vector3<f64>>,
+    /// Under multiple time stepping, the lowest bound of the vdW forces alone met when their
+    /// pairs changed, and when (ns): the outer step's.
+    pub vdw_bound_seen: Option<(f64, f64)>,
 }
 
 /// Where a simulation's own time went (s); the effects keep theirs in `Model::clocks`.
@@ -150,7 +159,14 @@ impl Simulation {
             relaxed: None,
             watch,
             clock: StepClock::default(),
+            f_fast: Vec::new(),
+            f_slow: Vec::new(),
+            vdw_bound_seen: None,
         };
+        if sim.time_step.vdw_every > 1 {
+            sim.f_fast = vec![Vector3::zeros(); n];
+            sim.f_slow = vec![Vector3::zeros(); n];
+        }
         sim.compute_forces(false);
         sim.measure_step();
         sim
@@ -163,13 +179,76 @@ impl Simulation {
     }
 
     /// Forces at the current positions; `stepped` when a drift of this step led there.
+    /// Under multiple time stepping the fast and the slow parts apart, and their sum.
     fn compute_forces(&mut self, stepped: bool) {
+        if self.time_step.vdw_every > 1 {
+            self.fast_forces(stepped.then_some(self.dt));
+            self.slow_forces();
+            self.sum_forces();
+            return;
+        }
         let (model, state) = (&mut self.model, &mut self.state);
         let motion = stepped.then_some(crate::effects::Motion {
             velocity: &state.v,
             dt: self.dt,
         });
         let everywhere = model.forces_after(&state.x, motion, &mut state.f);
+        self.pairs_changed(everywhere);
+    }
+
+    /// Multiple time stepping: the forces of every effect but vdW into `f_fast`, within a
+    /// step of `dt` (None: not after a drift). Every effect's `after_forces` runs (vdW
+    /// follows the breaks of each evaluation).
+    fn fast_forces(&mut self, dt: Option<f64>) {
+        let (model, state) = (&mut self.model, &mut self.state);
+        let motion = dt.map(|dt| crate::effects::Motion {
+            velocity: &state.v,
+            dt,
+        });
+        let slow = |n: &str| n == crate::effects::vdw::NAME;
+        model.forces_of(&state.x, motion, &mut self.f_fast, |n| !slow(n), true);
+    }
+
+    /// Multiple time stepping: the vdW forces into `f_slow` (their list brought up to date),
+    /// and the bound where their pairs changed.
+    fn slow_forces(&mut self) {
+        let (model, state) = (&mut self.model, &mut self.state);
+        let slow = |n: &str| n == crate::effects::vdw::NAME;
+        let everywhere = model.forces_of(&state.x, None, &mut self.f_slow, slow, false);
+        self.pairs_changed(everywhere);
+        let t = std::time::Instant::now();
+        let (model, x) = (&self.model, &self.state.x);
+        let bound = if everywhere {
+            Some(stable::vdw_bound_at(model, x))
+        } else {
+            let nodes = model.changed_nodes();
+            (!nodes.is_empty()).then(|| stable::vdw_bound_at_nodes(model, x, &nodes))
+        };
+        if let Some(Some((b, _))) = bound {
+            note_bound(&mut self.vdw_bound_seen, b, self.state.t);
+        }
+        self.clock.bound_s += t.elapsed().as_secs_f64();
+    }
+
+    /// `state.f` = `f_fast` + `f_slow`.
+    fn sum_forces(&mut self) {
+        let t = std::time::Instant::now();
+        let (fast, slow) = (&self.f_fast, &self.f_slow);
+        self.state
+            .f
+            .par_iter_mut()
+            .zip(fast.par_iter())
+            .zip(slow.par_iter())
+            .with_min_len(crate::effects::MIN_LEN)
+            .for_each(|((f, a), b)| *f = a + b);
+        self.clock.integrate_s += t.elapsed().as_secs_f64();
+    }
+
+    /// After a force evaluation whose upkeep changed interacting pairs (`everywhere` after a
+    /// full build of a list; else at [`Model::changed_nodes`], if any): the bound there,
+    /// noted, and under the spectral bound an early recheck when it fell.
+    fn pairs_changed(&mut self, everywhere: bool) {
+        let (model, state) = (&mut self.model, &mut self.state);
         // Where the interacting pairs changed, the bound there (everywhere after a full
         // build of a list, at the nodes whose rows were searched again otherwise).
         let t = std::time::Instant::now();
@@ -203,11 +282,14 @@ impl Simulation {
         let Some(fraction) = self.time_step.lower else {
             return;
         };
-        if fraction * b >= (1.0 - STEP_DOWN) * self.dt {
+        // The bound is the inner step's under multiple time stepping.
+        let k = self.time_step.vdw_every as f64;
+        let inner = self.time_step.inner(self.dt);
+        if fraction * b >= (1.0 - STEP_DOWN) * inner {
             return;
         }
-        let target = (fraction * b).max(1e-3 * self.time_step.dt);
-        if target >= self.dt {
+        let target = (fraction * b).max(1e-3 * self.time_step.inner(self.time_step.dt));
+        if target >= inner {
             return;
         }
         let (step, t, dt) = (self.state.step, self.state.t, self.dt);
@@ -225,13 +307,13 @@ impl Simulation {
         });
         // The step only falls, so a bound met below the step in use now was below the step in
         // use when it was met: the step was above it until here.
-        if let Some((b, when)) = self.bound_seen.filter(|&(b, _)| b < dt) {
-            let ratio = dt / b;
+        if let Some((b, when)) = self.bound_seen.filter(|&(b, _)| b < inner) {
+            let ratio = inner / b;
             if w.overrun.is_none_or(|(r, _, _)| ratio > r) {
                 w.overrun = Some((ratio, b, when));
             }
         }
-        self.new_piece(target);
+        self.new_piece(target * k);
     }
 
     /// The step becomes `target` from the current step on: the course of the step gets a new
@@ -409,8 +491,70 @@ impl Simulation {
         }
     }
 
-    /// One velocity-Verlet step.
+    /// Half a kick of `dt` by the forces `f` (velocity Verlet's, or under multiple time
+    /// stepping the fast or the slow part's).
+    fn kick_by(v: &mut [Vector3<f64>], f: &[Vector3<f64>], inv: &[Vector3<f64>], dt: f64) {
+        v.par_iter_mut()
+            .zip(f.par_iter())
+            .zip(inv.par_iter())
+            .with_min_len(crate::effects::MIN_LEN)
+            .for_each(|((v, f), w)| *v += f.component_mul(w) * (0.5 * dt));
+    }
+
+    /// One outer step of multiple time stepping (r-RESPA, Tuckerman, Berne & Martyna 1992):
+    /// half a kick of the whole step by the vdW forces, `vdw_every` velocity-Verlet steps of
+    /// the other effects, the vdW forces at the new positions, their second half kick.
+    fn outer_step(&mut self) -> std::result::Result<(), NonFinite> {
+        let (big, k) = (self.dt, self.time_step.vdw_every);
+        let h = self.time_step.inner(big);
+        let t = std::time::Instant::now();
+        Self::kick_by(&mut self.state.v, &self.f_slow, &self.inv_mass, big);
+        self.clock.integrate_s += t.elapsed().as_secs_f64();
+        for _ in 0..k {
+            let t = std::time::Instant::now();
+            let State { x, v, .. } = &mut self.state;
+            let (fast, inv) = (&self.f_fast, &self.inv_mass);
+            x.par_iter_mut()
+                .zip(v.par_iter_mut())
+                .zip(fast.par_iter())
+                .zip(inv.par_iter())
+                .with_min_len(crate::effects::MIN_LEN)
+                .for_each(|(((x, v), f), w)| {
+                    *v += f.component_mul(w) * (0.5 * h);
+                    *x += *v * h;
+                });
+            self.clock.integrate_s += t.elapsed().as_secs_f64();
+            self.fast_forces(Some(h));
+            let t = std::time::Instant::now();
+            Self::kick_by(&mut self.state.v, &self.f_fast, &self.inv_mass, h);
+            self.clock.integrate_s += t.elapsed().as_secs_f64();
+        }
+        self.slow_forces();
+        self.sum_forces();
+        if let Some(node) = self.first_non_finite() {
+            return Err(NonFinite {
+                step: self.state.step + 1,
+                time: self.state.t + big,
+                node,
+                effect: self.blame(node),
+            });
+        }
+        let t = std::time::Instant::now();
+        Self::kick_by(&mut self.state.v, &self.f_slow, &self.inv_mass, big);
+        self.clock.integrate_s += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// One velocity-Verlet step (under multiple time stepping, one outer step).
     pub fn step(&mut self) -> std::result::Result<(), NonFinite> {
+        if self.time_step.vdw_every > 1 {
+            self.outer_step()?;
+            self.state.step += 1;
+            self.state.t = self.time_at(self.state.step);
+            self.measure_step();
+            self.recheck(false);
+            return Ok(());
+        }
         let dt = self.dt;
         self.drift();
         self.compute_forces(true);
@@ -543,6 +687,9 @@ impl Simulation {
             x: arr(&self.state.x),
             v: arr(&self.state.v),
             f: arr(&self.state.f),
+            f_fast: arr(&self.f_fast),
+            f_slow: arr(&self.f_slow),
+            vdw_bound_seen: self.vdw_bound_seen,
             work: self.work.parts(),
             grip_work: self.grip_work.parts(),
             e0: self.e0,
@@ -574,6 +721,8 @@ impl Simulation {
         if c.x.len() != n
             || c.v.len() != n
             || c.f.len() != n
+            || c.f_fast.len() != self.f_fast.len()
+            || c.f_slow.len() != self.f_slow.len()
             || c.broken.len() != nb
             || c.released.len() != nb
             || names != saved
@@ -590,6 +739,9 @@ impl Simulation {
         self.state.x = vec(&c.x);
         self.state.v = vec(&c.v);
         self.state.f = vec(&c.f);
+        self.f_fast = vec(&c.f_fast);
+        self.f_slow = vec(&c.f_slow);
+        self.vdw_bound_seen = c.vdw_bound_seen;
         self.state.step = c.step;
         if let Some(saved) = &c.step_course {
             self.dt = saved.dt;

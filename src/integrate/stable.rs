@@ -38,6 +38,20 @@ pub struct TimeStep {
     pub lower: Option<f64>,
     /// Steps between spectral rechecks.
     pub recheck_every: u64,
+    /// Steps of the other effects per vdW step (`run.vdw_every`, multiple time stepping);
+    /// `dt` and `steps` are then the outer steps', `dt / vdw_every` the bound's.
+    pub vdw_every: u32,
+    /// Under multiple time stepping, the Silling–Askari bound of the vdW forces alone at the
+    /// reference state (ns): the outer step's.
+    pub vdw_bound: Option<f64>,
+}
+
+impl TimeStep {
+    /// The step of the effects the stable bound is for: `dt`, or its share under multiple
+    /// time stepping.
+    pub fn inner(&self, dt: f64) -> f64 {
+        dt / self.vdw_every as f64
+    }
 }
 
 /// Per-component inverse mass of a model at its reference state, zero on prescribed
@@ -50,9 +64,14 @@ pub fn inverse_mass(model: &Model) -> Vec<Vector3<f64>> {
 
 /// Per-node stiffness (pN/nm) of every effect at positions `x`.
 pub fn node_stiffness(model: &Model, x: &[Vector3<f64>]) -> Vec<f64> {
+    node_stiffness_of(model, x, |_| true)
+}
+
+/// Per-node stiffness (pN/nm) of the effects `pick` names, at positions `x`.
+fn node_stiffness_of(model: &Model, x: &[Vector3<f64>], pick: impl Fn(&str) -> bool) -> Vec<f64> {
     let ctx = model.ctx();
     let mut k = vec![0.0; x.len()];
-    for e in &model.effects {
+    for e in model.effects.iter().filter(|e| pick(e.name())) {
         e.add_stiffness(x, &ctx, &mut k);
     }
     k
@@ -60,7 +79,30 @@ pub fn node_stiffness(model: &Model, x: &[Vector3<f64>]) -> Vec<f64> {
 
 /// The bound at positions `x` (ns) and the node that sets it; None when nothing is stiff.
 pub fn bound_at(model: &Model, x: &[Vector3<f64>]) -> Option<(f64, usize)> {
-    let k = node_stiffness(model, x);
+    bound_of(model, x, |_| true)
+}
+
+/// The Silling–Askari bound of the vdW forces alone at `x` (ns), and the node that sets it:
+/// the outer step's under multiple time stepping.
+pub fn vdw_bound_at(model: &Model, x: &[Vector3<f64>]) -> Option<(f64, usize)> {
+    bound_of(model, x, |n| n == crate::effects::vdw::NAME)
+}
+
+/// As [`vdw_bound_at`] over the nodes `nodes` only.
+pub fn vdw_bound_at_nodes(
+    model: &Model,
+    x: &[Vector3<f64>],
+    nodes: &[u32],
+) -> Option<(f64, usize)> {
+    bound_at_nodes_of(model, x, nodes, |n| n == crate::effects::vdw::NAME)
+}
+
+fn bound_of(
+    model: &Model,
+    x: &[Vector3<f64>],
+    pick: impl Fn(&str) -> bool,
+) -> Option<(f64, usize)> {
+    let k = node_stiffness_of(model, x, pick);
     let (b, p) = k
         .par_iter()
         .zip(model.mass.par_iter())
@@ -89,9 +131,18 @@ pub fn bound_at(model: &Model, x: &[Vector3<f64>]) -> Option<(f64, usize)> {
 /// The bound at positions `x` over the nodes `nodes` only (ns), and the node that sets it;
 /// None when nothing is stiff there. The same per node as [`bound_at`].
 pub fn bound_at_nodes(model: &Model, x: &[Vector3<f64>], nodes: &[u32]) -> Option<(f64, usize)> {
+    bound_at_nodes_of(model, x, nodes, |_| true)
+}
+
+fn bound_at_nodes_of(
+    model: &Model,
+    x: &[Vector3<f64>],
+    nodes: &[u32],
+    pick: impl Fn(&str) -> bool,
+) -> Option<(f64, usize)> {
     let ctx = model.ctx();
     let mut k = vec![0.0; nodes.len()];
-    for e in &model.effects {
+    for e in model.effects.iter().filter(|e| pick(e.name())) {
         e.add_stiffness_at(x, &ctx, nodes, &mut k);
     }
     let mut best = (f64::INFINITY, usize::MAX);
@@ -156,6 +207,27 @@ pub fn choose(scene: &LoadedScene, model: &Model) -> Result<TimeStep> {
             })
         }
     };
+    // Multiple time stepping: the step above is the inner one, the run's steps the outer
+    // ones of `vdw_every` inner steps, held by the vdW forces' own bound.
+    let k = r.vdw_every.max(1);
+    let vdw_bound = (k > 1)
+        .then(|| vdw_bound_at(model, &model.net.x0).map(|b| b.0))
+        .flatten();
+    let dt_inner = dt;
+    let dt = dt_inner * k as f64;
+    if let Some(b) = vdw_bound.filter(|&b| dt > b && !r.allow_unstable_dt) {
+        return Err(Error::Invalid {
+            path: scene.path.clone(),
+            field: "run.vdw_every".into(),
+            value: k.to_string(),
+            allowed: format!(
+                "at most {} here: the outer step {dt} ns ({k} steps of {dt_inner} ns) is above \
+                 the vdW forces' stable bound {b} ns at the reference state (or set \
+                 `run.allow_unstable_dt = true` to run anyway)",
+                ((b / dt_inner).floor() as u64).max(1)
+            ),
+        });
+    }
     let steps = (r.duration / dt - 1e-9).ceil().max(1.0);
     // A zero bound (a node of another fibre exactly on a node under raw LJ, or a zero-length
     // bond with no length floor, is infinitely stiff) gives dt = 0 and a run that never ends;
@@ -194,5 +266,7 @@ pub fn choose(scene: &LoadedScene, model: &Model) -> Result<TimeStep> {
         lower: (r.dt.is_none() && spectral.is_none() && r.step_follows_bound)
             .then_some(r.dt_fraction),
         recheck_every: r.step_bound_recheck_every,
+        vdw_every: k,
+        vdw_bound,
     })
 }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Bumped when the layout changes.
-pub const FORMAT: u32 = 4;
+pub const FORMAT: u32 = 5;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Checkpoint {
@@ -21,6 +21,12 @@ pub struct Checkpoint {
     pub x: Vec<[f64; 3]>,
     pub v: Vec<[f64; 3]>,
     pub f: Vec<[f64; 3]>,
+    /// Under multiple time stepping (`run.vdw_every` > 1), the fast and the slow forces apart
+    /// (`f` is their sum, from which neither comes back to the bit); empty otherwise.
+    pub f_fast: Vec<[f64; 3]>,
+    pub f_slow: Vec<[f64; 3]>,
+    /// Under multiple time stepping, the lowest bound of the vdW forces alone met, and when.
+    pub vdw_bound_seen: Option<(f64, f64)>,
     pub work: (f64, Option<f64>),
     pub grip_work: (f64, Option<f64>),
     pub e0: Option<f64>,

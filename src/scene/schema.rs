@@ -76,11 +76,31 @@ pub struct Run {
     /// stays and the run fails its step check (docs/physics.md, "The stable step").
     #[serde(default = "d_true", skip_serializing_if = "is_true")]
     pub step_follows_bound: bool,
+    /// Multiple time stepping (r-RESPA): the vdW forces, and their list upkeep, once every
+    /// `vdw_every` steps of the other effects, applied as half kicks of `vdw_every` steps at
+    /// each end of such an outer step (docs/physics.md, "Multiple time stepping"). 1, the
+    /// default: every effect every step. `dt` and the stable bound are the other effects'
+    /// step; the vdW forces' own bound holds the outer step. Not serialised at 1, so that
+    /// scenes without it keep their checkpoint digest.
+    #[serde(default = "d_one_u32", skip_serializing_if = "is_one")]
+    pub vdw_every: u32,
 }
 
 fn is_true(b: &bool) -> bool {
     *b
 }
+
+fn d_one_u32() -> u32 {
+    1
+}
+
+fn is_one(k: &u32) -> bool {
+    *k == 1
+}
+
+/// Largest `run.vdw_every`: past a few inner steps the outer step nears half a period of the
+/// stiffest bond modes, where impulse multiple time stepping resonates.
+pub const MAX_VDW_EVERY: u32 = 8;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

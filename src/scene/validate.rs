@@ -29,6 +29,13 @@ pub(super) fn validate(s: &Scene, path: &Path) -> Result<()> {
         r.validate(&c)?;
     }
     validate_run(&c, &s.run)?;
+    if s.run.vdw_every > 1 && s.effects.vdw.is_none() {
+        return Err(c.fail(
+            "run.vdw_every",
+            s.run.vdw_every,
+            "1 in a scene without `[effects.vdw]` (the vdW forces are what it spaces out)",
+        ));
+    }
     validate_output(&c, &s.output, s.run.duration)
 }
 
@@ -46,6 +53,21 @@ fn validate_run(c: &Checker, r: &Run) -> Result<()> {
             "run.step_bound_recheck_every",
             r.step_bound_recheck_every,
             "1 to 1,000,000 steps",
+        ));
+    }
+    if !(1..=MAX_VDW_EVERY).contains(&r.vdw_every) {
+        return Err(c.fail(
+            "run.vdw_every",
+            r.vdw_every,
+            &format!("1 to {MAX_VDW_EVERY} steps"),
+        ));
+    }
+    if r.vdw_every > 1 && r.step_bound != StepBound::SillingAskari {
+        return Err(c.fail(
+            "run.vdw_every",
+            r.vdw_every,
+            "1 with `run.step_bound = \"spectral\"` (multiple time stepping takes the \
+             Silling–Askari bound)",
         ));
     }
     Ok(())

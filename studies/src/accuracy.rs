@@ -50,6 +50,8 @@ const DT_KNOB: &str = "dt fraction";
 /// The spectral sweep's name in `accuracy.csv` and the figure (its errors there: against the
 /// Silling–Askari default in the CSV, against the converged values in the figure).
 const SPECTRAL_KNOB: &str = "fraction of the spectral bound";
+/// Multiple time stepping's knob: the vdW forces once every so many steps.
+const VDW_EVERY_KNOB: &str = "steps per vdW step (r-RESPA)";
 /// File of the estimate in the study folder.
 pub const ESTIMATE_FILE: &str = "default_error.json";
 
@@ -66,6 +68,13 @@ pub struct Setting {
     /// Silling–Askari's.
     #[serde(default)]
     pub spectral: bool,
+    /// Steps of the other effects per vdW step (`run.vdw_every`, multiple time stepping).
+    #[serde(default = "one")]
+    pub vdw_every: u32,
+}
+
+fn one() -> u32 {
+    1
 }
 
 impl Setting {
@@ -85,6 +94,7 @@ impl Setting {
             skin: vdw.skin,
             dt_fraction: s.run.dt_fraction,
             spectral: s.run.step_bound == perinet::scene::StepBound::Spectral,
+            vdw_every: s.run.vdw_every,
         }
     }
 }
@@ -156,6 +166,14 @@ fn knobs(quick: bool) -> Vec<Knob> {
             set: |k, v| k.skin = v,
             kind: Kind::ExactAt(pick(vec![0.25], vec![0.5])[0]),
             carried: true,
+        },
+        Knob {
+            name: VDW_EVERY_KNOB,
+            values: pick(vec![1.0, 2.0, 3.0, 4.0], vec![1.0, 2.0]),
+            default: d.vdw_every as f64,
+            set: |k, v| k.vdw_every = v as u32,
+            kind: Kind::ExactAt(1.0),
+            carried: false,
         },
         Knob {
             name: "bond length floor (nm)",
@@ -531,7 +549,7 @@ grip_width = {grip:?}
 [run]
 duration = {duration:?}
 dt_fraction = {:?}
-step_bound = "{}"
+step_bound = "{}"{}
 [output]
 vtk = false
 "#,
@@ -545,6 +563,11 @@ vtk = false
             "spectral"
         } else {
             "silling_askari"
+        },
+        if k.vdw_every > 1 {
+            format!("\nvdw_every = {}", k.vdw_every)
+        } else {
+            String::new()
         }
     )
 }

@@ -193,20 +193,34 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
     let (atom_type, type_volume, masses) = atom_types(model);
     let parts = effect_parts(scene, model, opts, x, &atom_type, &type_volume)?;
     let warnings: Vec<String> = parts.iter().flat_map(|p| p.warnings.clone()).collect();
-    let notes: Vec<String> = parts.iter().flat_map(|p| p.notes.clone()).collect();
+    let mut notes: Vec<String> = parts.iter().flat_map(|p| p.notes.clone()).collect();
     let files: Vec<(String, String)> = parts.iter().flat_map(|p| p.files.clone()).collect();
     let data = data_file(scene, model, x, atom_type, masses, &parts);
 
-    let dt = crate::integrate::stable::choose(scene, model)?;
-    let steps = opts.steps.unwrap_or(dt.steps);
-    let history_steps = ((scene.output.history_every / dt.dt).round() as u64).max(1);
+    let step = crate::integrate::stable::choose(scene, model)?;
+    // Multiple time stepping stays out of the deck: it steps every force at the inner step.
+    let dt = step.inner(step.dt);
+    let steps = opts.steps.unwrap_or(if step.vdw_every > 1 {
+        ((step.duration / dt - 1e-9).ceil().max(1.0)) as u64
+    } else {
+        step.steps
+    });
+    if step.vdw_every > 1 {
+        notes.push(format!(
+            "the scene's `run.vdw_every = {}` (the vdW forces once every {} steps) is not in \
+             this deck: it steps every force at every step of {dt} ns, the integration \
+             `run.vdw_every = 1` gives",
+            step.vdw_every, step.vdw_every
+        ));
+    }
+    let history_steps = ((scene.output.history_every / dt).round() as u64).max(1);
     let deck_in = DeckInput {
         scene,
         model,
         parts: &parts,
         warnings: &warnings,
         notes: &notes,
-        dt: dt.dt,
+        dt,
         steps,
         dump_every: opts.dump_every.unwrap_or(history_steps).max(1),
         thermo_every: opts.thermo_every.unwrap_or(history_steps).max(1),
@@ -216,7 +230,7 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
         DeckKind::Forces => (forces_deck(&deck_in), FORCES_DECK),
         DeckKind::Run => (run_deck(&deck_in), RUN_DECK),
     };
-    let scene = scene_text(scene, model, opts, dt.dt, steps)?;
+    let scene = scene_text(scene, model, opts, dt, steps)?;
     Ok(Export {
         data,
         deck,
@@ -387,6 +401,8 @@ fn scene_text(
         masses: MassSource::File,
     });
     out.run.dt = Some(dt);
+    // The deck's integration (every force every step: see `export`).
+    out.run.vdw_every = 1;
     if opts.steps.is_some() {
         let duration = steps as f64 * dt;
         out.run.duration = duration;
