@@ -454,32 +454,16 @@ impl Simulation {
     /// First half kick and drift of a velocity-Verlet step.
     fn drift(&mut self) {
         let t = std::time::Instant::now();
-        let dt = self.dt;
         let State { x, v, f, .. } = &mut self.state;
-        let inv = &self.inv_mass;
-        x.par_iter_mut()
-            .zip(v.par_iter_mut())
-            .zip(f.par_iter())
-            .zip(inv.par_iter())
-            .with_min_len(crate::effects::MIN_LEN)
-            .for_each(|(((x, v), f), w)| {
-                *v += f.component_mul(w) * (0.5 * dt);
-                *x += *v * dt;
-            });
+        drift_by(x, v, f, &self.inv_mass, self.dt);
         self.clock.integrate_s += t.elapsed().as_secs_f64();
     }
 
     /// Second half kick.
     fn kick(&mut self) {
         let t = std::time::Instant::now();
-        let dt = self.dt;
         let State { v, f, .. } = &mut self.state;
-        let inv = &self.inv_mass;
-        v.par_iter_mut()
-            .zip(f.par_iter())
-            .zip(inv.par_iter())
-            .with_min_len(crate::effects::MIN_LEN)
-            .for_each(|((v, f), w)| *v += f.component_mul(w) * (0.5 * dt));
+        kick_by(v, f, &self.inv_mass, self.dt);
         self.clock.integrate_s += t.elapsed().as_secs_f64();
     }
 
@@ -491,16 +475,6 @@ impl Simulation {
         }
     }
 
-    /// Half a kick of `dt` by the forces `f` (velocity Verlet's, or under multiple time
-    /// stepping the fast or the slow part's).
-    fn kick_by(v: &mut [Vector3<f64>], f: &[Vector3<f64>], inv: &[Vector3<f64>], dt: f64) {
-        v.par_iter_mut()
-            .zip(f.par_iter())
-            .zip(inv.par_iter())
-            .with_min_len(crate::effects::MIN_LEN)
-            .for_each(|((v, f), w)| *v += f.component_mul(w) * (0.5 * dt));
-    }
-
     /// One outer step of multiple time stepping (r-RESPA, Tuckerman, Berne & Martyna 1992):
     /// half a kick of the whole step by the vdW forces, `vdw_every` velocity-Verlet steps of
     /// the other effects, the vdW forces at the new positions, their second half kick.
@@ -508,65 +482,57 @@ impl Simulation {
         let (big, k) = (self.dt, self.time_step.vdw_every);
         let h = self.time_step.inner(big);
         let t = std::time::Instant::now();
-        Self::kick_by(&mut self.state.v, &self.f_slow, &self.inv_mass, big);
+        kick_by(&mut self.state.v, &self.f_slow, &self.inv_mass, big);
         self.clock.integrate_s += t.elapsed().as_secs_f64();
         for _ in 0..k {
             let t = std::time::Instant::now();
             let State { x, v, .. } = &mut self.state;
-            let (fast, inv) = (&self.f_fast, &self.inv_mass);
-            x.par_iter_mut()
-                .zip(v.par_iter_mut())
-                .zip(fast.par_iter())
-                .zip(inv.par_iter())
-                .with_min_len(crate::effects::MIN_LEN)
-                .for_each(|(((x, v), f), w)| {
-                    *v += f.component_mul(w) * (0.5 * h);
-                    *x += *v * h;
-                });
+            drift_by(x, v, &self.f_fast, &self.inv_mass, h);
             self.clock.integrate_s += t.elapsed().as_secs_f64();
             self.fast_forces(Some(h));
             let t = std::time::Instant::now();
-            Self::kick_by(&mut self.state.v, &self.f_fast, &self.inv_mass, h);
+            kick_by(&mut self.state.v, &self.f_fast, &self.inv_mass, h);
             self.clock.integrate_s += t.elapsed().as_secs_f64();
         }
         self.slow_forces();
         self.sum_forces();
-        if let Some(node) = self.first_non_finite() {
-            return Err(NonFinite {
-                step: self.state.step + 1,
-                time: self.state.t + big,
-                node,
-                effect: self.blame(node),
-            });
-        }
+        self.finite_after(big)?;
         let t = std::time::Instant::now();
-        Self::kick_by(&mut self.state.v, &self.f_slow, &self.inv_mass, big);
+        kick_by(&mut self.state.v, &self.f_slow, &self.inv_mass, big);
         self.clock.integrate_s += t.elapsed().as_secs_f64();
         Ok(())
+    }
+
+    /// One velocity-Verlet step of every effect.
+    fn verlet_step(&mut self) -> std::result::Result<(), NonFinite> {
+        self.drift();
+        self.compute_forces(true);
+        self.finite_after(self.dt)?;
+        self.kick();
+        Ok(())
+    }
+
+    /// The error of a force evaluation `dt` into the current step that left a node's force
+    /// or position non-finite.
+    fn finite_after(&self, dt: f64) -> std::result::Result<(), NonFinite> {
+        match self.first_non_finite() {
+            None => Ok(()),
+            Some(node) => Err(NonFinite {
+                step: self.state.step + 1,
+                time: self.state.t + dt,
+                node,
+                effect: self.blame(node),
+            }),
+        }
     }
 
     /// One velocity-Verlet step (under multiple time stepping, one outer step).
     pub fn step(&mut self) -> std::result::Result<(), NonFinite> {
         if self.time_step.vdw_every > 1 {
             self.outer_step()?;
-            self.state.step += 1;
-            self.state.t = self.time_at(self.state.step);
-            self.measure_step();
-            self.recheck(false);
-            return Ok(());
+        } else {
+            self.verlet_step()?;
         }
-        let dt = self.dt;
-        self.drift();
-        self.compute_forces(true);
-        if let Some(node) = self.first_non_finite() {
-            return Err(NonFinite {
-                step: self.state.step + 1,
-                time: self.state.t + dt,
-                node,
-                effect: self.blame(node),
-            });
-        }
-        self.kick();
         self.state.step += 1;
         self.state.t = self.time_at(self.state.step);
         self.measure_step();
@@ -785,4 +751,33 @@ pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Re
         .build()
         .map_err(|e| Error::Other(format!("cannot start {threads} threads: {e}")))?;
     Ok(pool.install(f))
+}
+
+/// The first half kick and the drift of a velocity-Verlet step of `dt` by the forces `f`.
+fn drift_by(
+    x: &mut [Vector3<f64>],
+    v: &mut [Vector3<f64>],
+    f: &[Vector3<f64>],
+    inv: &[Vector3<f64>],
+    dt: f64,
+) {
+    x.par_iter_mut()
+        .zip(v.par_iter_mut())
+        .zip(f.par_iter())
+        .zip(inv.par_iter())
+        .with_min_len(crate::effects::MIN_LEN)
+        .for_each(|(((x, v), f), w)| {
+            *v += f.component_mul(w) * (0.5 * dt);
+            *x += *v * dt;
+        });
+}
+
+/// Half a kick of `dt` by the forces `f` (velocity Verlet's, or under multiple time stepping
+/// the fast or the slow part's).
+fn kick_by(v: &mut [Vector3<f64>], f: &[Vector3<f64>], inv: &[Vector3<f64>], dt: f64) {
+    v.par_iter_mut()
+        .zip(f.par_iter())
+        .zip(inv.par_iter())
+        .with_min_len(crate::effects::MIN_LEN)
+        .for_each(|((v, f), w)| *v += f.component_mul(w) * (0.5 * dt));
 }
