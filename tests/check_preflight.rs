@@ -110,6 +110,7 @@ fn the_initial_state_is_the_runs() {
 /// unit.
 const UNITLESS: &[&str] = &[
     "steps",
+    "vdw_every",
     "fibres",
     "nodes",
     "bonds",
@@ -198,6 +199,31 @@ fn every_number_in_check_names_its_unit() {
     ] {
         assert!(d[k].is_number(), "{k} missing");
     }
+}
+
+/// Under multiple time stepping, `check` says the outer and the inner step as the run's
+/// summary does: `dt_ns` k inner steps, `steps` the outer steps; without it, neither key.
+#[test]
+fn check_names_the_inner_step_under_multiple_time_stepping() {
+    let with = |every: u32| {
+        small_network(
+            3,
+            &format!(
+                "[effects.bonds]\n[effects.vdw]\n[loading]\nmode = \"biaxial\"\ngrip_width = 5.0\n[run]\nduration = 0.2\nvdw_every = {every}\n"
+            ),
+        )
+    };
+    let (one, _) = check(&with(1), &["--probe-steps", "0"]);
+    let (two, _) = check(&with(2), &["--probe-steps", "0"]);
+    assert!(one.get("dt_inner_ns").is_none() && one.get("vdw_every").is_none());
+    assert_eq!(two["vdw_every"], 2);
+    let inner = two["dt_inner_ns"].as_f64().unwrap();
+    assert_eq!(inner, one["dt_ns"].as_f64().unwrap());
+    assert_eq!(two["dt_ns"].as_f64().unwrap(), 2.0 * inner);
+    assert_eq!(
+        two["steps"].as_u64().unwrap(),
+        one["steps"].as_u64().unwrap().div_ceil(2)
+    );
 }
 
 #[test]

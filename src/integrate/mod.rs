@@ -32,6 +32,8 @@ pub struct Simulation {
     pub time_step: TimeStep,
     /// Per-component inverse mass, zero on prescribed components.
     inv_mass: Vec<Vector3<f64>>,
+    /// The cut-plane forces: after every step across the planes of the loaded directions,
+    /// at history rows (and so for an observer of them) across both.
     pub cut: CutForces,
     pub work: Trapezoid,
     pub grip_work: Trapezoid,
@@ -399,7 +401,7 @@ impl Simulation {
     /// Cut forces and the two integrals that need every step.
     fn measure_step(&mut self) {
         let t = std::time::Instant::now();
-        self.measure_cut();
+        self.measure_cut(self.planes_every_step());
         if let Some(g) = &self.model.load.grips {
             let n = self.cut.normal();
             let p = g.speed
@@ -604,6 +606,7 @@ impl Simulation {
     }
 
     fn row(&mut self) -> HistoryRow {
+        self.measure_cut(self.planes_every_step().map(|every| !every));
         let m = &self.model;
         let x = &self.state.x;
         let kinetic = self.kinetic_energy();
@@ -728,18 +731,30 @@ impl Simulation {
         for (e, (_, state)) in effects.iter_mut().zip(&c.effects) {
             e.restore(state, &x, &ctx)?;
         }
-        self.measure_cut();
+        self.measure_cut([true; 2]);
         Ok(())
     }
 
-    /// Cut forces at the current state without touching the integrals.
-    fn measure_cut(&mut self) {
+    /// The cut planes measured after every step: those normal to a loaded direction, whose
+    /// force the work integral takes at every step. The others (F_y under uniaxial loading,
+    /// both without grips) are measured when a history row reads them: the same bits, since
+    /// a cut force depends on the state alone, at the cost of the rows only.
+    fn planes_every_step(&self) -> [bool; 2] {
+        self.model
+            .load
+            .grips
+            .as_ref()
+            .map_or([false; 2], |g| g.loaded)
+    }
+
+    /// The cut forces across `planes` (x = 0, y = 0) at the current state, without touching
+    /// the integrals.
+    fn measure_cut(&mut self, planes: [bool; 2]) {
         let ctx = self.model.ctx();
         for (part, e) in self.cut.parts.iter_mut().zip(&self.model.effects) {
-            *part = [
-                e.cut_force(&self.state.x, &ctx, 0),
-                e.cut_force(&self.state.x, &ctx, 1),
-            ];
+            for (plane, _) in planes.iter().enumerate().filter(|(_, &on)| on) {
+                part[plane] = e.cut_force(&self.state.x, &ctx, plane);
+            }
         }
     }
 }

@@ -31,6 +31,13 @@ pub struct CheckReport {
     pub scene: String,
     #[serde(flatten)]
     pub derived: Derived,
+    /// Under multiple time stepping (`run.vdw_every` > 1): steps of the other effects per
+    /// vdW step, and their step Δt (ns); `dt_ns` and `steps` are then the outer step's, as
+    /// in the run's summary.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vdw_every: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt_inner_ns: Option<f64>,
     pub duration_ns: f64,
     pub initial: Initial,
     /// The first steps of the run (none with `probe_steps = 0`).
@@ -91,6 +98,12 @@ pub fn check(scene: &LoadedScene, opts: &CheckOptions) -> Result<CheckReport> {
     let step = stable::choose(scene, &model)?;
     let mut sim = Simulation::new(model, step);
     let derived = sim.derived();
+    let every = sim.time_step.vdw_every;
+    let (vdw_every, dt_inner_ns) = if every > 1 {
+        (Some(every), Some(sim.time_step.inner(sim.dt)))
+    } else {
+        (None, None)
+    };
     let x = sim.state.x.clone();
     let pre = sim.model.preflight(&x, &sim.state.f);
     let mut warnings = pre.warnings;
@@ -113,6 +126,8 @@ pub fn check(scene: &LoadedScene, opts: &CheckOptions) -> Result<CheckReport> {
     Ok(CheckReport {
         scene: scene.path.display().to_string(),
         derived,
+        vdw_every,
+        dt_inner_ns,
         duration_ns: scene.run.duration,
         initial,
         probe,

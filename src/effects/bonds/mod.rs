@@ -563,8 +563,9 @@ impl Effect for Bonds {
                         1.0
                     };
                     let (mut axial, mut mag) = (alive, alive * dr);
+                    // Without contact the onset is −∞: never below it.
                     let onset = self.contact_onset(ctx.topo, b);
-                    if self.contact.is_some() && dr < onset {
+                    if dr < onset {
                         axial += kappa;
                         mag += kappa * (dr - onset);
                     }
