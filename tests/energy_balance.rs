@@ -10,38 +10,9 @@ use perinet::scene::LoadedScene;
 use std::path::Path;
 
 fn scene(dt_fraction: f64, shift: bool) -> String {
-    format!(
-        r#"version = 1
-seed = 3
-[network.generate]
-box_min = [-60.0, -60.0, -2.5]
-box_max = [60.0, 60.0, 2.5]
-cut_half_width = 40.0
-families = [
-  {{ direction = "+x", count = 6 }}, {{ direction = "+y", count = 6 }},
-  {{ direction = "-x", count = 6 }}, {{ direction = "-y", count = 6 }},
-]
-[effects.bonds]
-[effects.contact]
-[effects.crosslinks]
-[effects.vdw]
-SHIFT
-[loading]
-mode = "biaxial"
-velocity = 2.0
-grip_width = 8.0
-[run]
-duration = 3.0
-dt_fraction = {dt_fraction}
-"#
-    )
-    .replace(
-        "SHIFT",
-        if shift {
-            "shift = true"
-        } else {
-            "shift = false"
-        },
+    balance_network(
+        &format!("shift = {shift}"),
+        &format!("duration = 3.0\ndt_fraction = {dt_fraction}"),
     )
 }
 

@@ -11,35 +11,12 @@ use perinet::integrate::with_threads;
 use perinet::model::Model;
 use perinet::scene::LoadedScene;
 
-/// The energy-balance network (tests/energy_balance.rs: no breakage, grips, shifted LJ so
+/// The energy-balance network (`common::balance_network`: no breakage, grips; shifted LJ so
 /// that only the integrator's error is left), with `vdw_every` and `dt_fraction` set.
 fn text(vdw_every: u32, dt_fraction: f64, duration: f64) -> String {
-    format!(
-        r#"version = 1
-seed = 3
-[network.generate]
-box_min = [-60.0, -60.0, -2.5]
-box_max = [60.0, 60.0, 2.5]
-cut_half_width = 40.0
-families = [
-  {{ direction = "+x", count = 6 }}, {{ direction = "+y", count = 6 }},
-  {{ direction = "-x", count = 6 }}, {{ direction = "-y", count = 6 }},
-]
-[effects.bonds]
-[effects.contact]
-[effects.crosslinks]
-[effects.vdw]
-shift = true
-strength = 3.0
-[loading]
-mode = "biaxial"
-velocity = 2.0
-grip_width = 8.0
-[run]
-duration = {duration:?}
-dt_fraction = {dt_fraction:?}
-vdw_every = {vdw_every}
-"#
+    balance_network(
+        "shift = true\nstrength = 3.0",
+        &format!("duration = {duration:?}\ndt_fraction = {dt_fraction:?}\nvdw_every = {vdw_every}"),
     )
 }
 

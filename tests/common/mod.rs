@@ -58,6 +58,37 @@ families = [
     )
 }
 
+/// The energy-balance network (tests/energy_balance.rs, tests/multiple_time_stepping.rs):
+/// four families of 6 fibres cut to [-40, 40]², bonds, contact, crosslinks and vdW (`vdw`
+/// the lines of its section), no breakage, biaxial grips, and `run` the lines of the run
+/// section.
+pub fn balance_network(vdw: &str, run: &str) -> String {
+    format!(
+        r#"version = 1
+seed = 3
+[network.generate]
+box_min = [-60.0, -60.0, -2.5]
+box_max = [60.0, 60.0, 2.5]
+cut_half_width = 40.0
+families = [
+  {{ direction = "+x", count = 6 }}, {{ direction = "+y", count = 6 }},
+  {{ direction = "-x", count = 6 }}, {{ direction = "-y", count = 6 }},
+]
+[effects.bonds]
+[effects.contact]
+[effects.crosslinks]
+[effects.vdw]
+{vdw}
+[loading]
+mode = "biaxial"
+velocity = 2.0
+grip_width = 8.0
+[run]
+{run}
+"#
+    )
+}
+
 /// Straight fibres given as (start, end, shift) with spacing Δ, then `rest`.
 pub fn straight(spacing: f64, fibres: &[([f64; 3], [f64; 3], f64)], rest: &str) -> String {
     let list: Vec<String> = fibres
