@@ -801,18 +801,11 @@ fn vdw_step_warning(sim: &Simulation) -> Option<String> {
         .filter(|&b| dt > b)
         .map(|b| (b, 0.0));
     let later = sim.vdw_bound_seen.filter(|&(b, _)| dt > b);
-    let (b, t) = match (at_start, later) {
-        (Some(a), Some(l)) => {
-            if l.0 < a.0 {
-                l
-            } else {
-                a
-            }
-        }
-        (Some(a), None) => a,
-        (None, Some(l)) => l,
-        (None, None) => return None,
-    };
+    // The lower of the two (the one at the start when they are equal).
+    let (b, t) = [at_start, later]
+        .into_iter()
+        .flatten()
+        .min_by(|a, b| a.0.total_cmp(&b.0))?;
     Some(format!(
         "the outer step {dt} ns ({k} steps of {} ns, `run.vdw_every`) was above the vdW forces' \
          stable bound {b} ns met at t = {t} ns; lower `run.vdw_every` to at most {}",

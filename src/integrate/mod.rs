@@ -207,26 +207,25 @@ impl Simulation {
             velocity: &state.v,
             dt,
         });
-        let slow = |n: &str| n == crate::effects::vdw::NAME;
-        model.forces_of(&state.x, motion, &mut self.f_fast, |n| !slow(n), true);
+        model.forces_of(
+            &state.x,
+            motion,
+            &mut self.f_fast,
+            |n| !stable::slow(n),
+            true,
+        );
     }
 
     /// Multiple time stepping: the vdW forces into `f_slow` (their list brought up to date),
     /// and the bound where their pairs changed.
     fn slow_forces(&mut self) {
         let (model, state) = (&mut self.model, &mut self.state);
-        let slow = |n: &str| n == crate::effects::vdw::NAME;
-        let everywhere = model.forces_of(&state.x, None, &mut self.f_slow, slow, false);
-        self.pairs_changed(everywhere);
+        let everywhere = model.forces_of(&state.x, None, &mut self.f_slow, stable::slow, false);
+        let nodes = self.pairs_changed(everywhere);
         let t = std::time::Instant::now();
-        let (model, x) = (&self.model, &self.state.x);
-        let bound = if everywhere {
-            Some(stable::vdw_bound_at(model, x))
-        } else {
-            let nodes = model.changed_nodes();
-            (!nodes.is_empty()).then(|| stable::vdw_bound_at_nodes(model, x, &nodes))
-        };
-        if let Some(Some((b, _))) = bound {
+        let x = &self.state.x;
+        if let Some((b, _)) = stable::bound_where(&self.model, x, everywhere, &nodes, stable::slow)
+        {
             note_bound(&mut self.vdw_bound_seen, b, self.state.t);
         }
         self.clock.bound_s += t.elapsed().as_secs_f64();
@@ -248,20 +247,21 @@ impl Simulation {
 
     /// After a force evaluation whose upkeep changed interacting pairs (`everywhere` after a
     /// full build of a list; else at [`Model::changed_nodes`], if any): the bound there,
-    /// noted, and under the spectral bound an early recheck when it fell.
-    fn pairs_changed(&mut self, everywhere: bool) {
+    /// noted, and under the spectral bound an early recheck when it fell. Returns the nodes
+    /// where the pairs changed (none after a full build: there, everywhere).
+    fn pairs_changed(&mut self, everywhere: bool) -> Vec<u32> {
         let (model, state) = (&mut self.model, &mut self.state);
         // Where the interacting pairs changed, the bound there (everywhere after a full
         // build of a list, at the nodes whose rows were searched again otherwise).
         let t = std::time::Instant::now();
-        let bound = if everywhere {
-            Some(stable::bound_at(model, &state.x))
+        let nodes = if everywhere {
+            Vec::new()
         } else {
-            let nodes = model.changed_nodes();
-            (!nodes.is_empty()).then(|| stable::bound_at_nodes(model, &state.x, &nodes))
+            model.changed_nodes()
         };
+        let bound = stable::bound_where(model, &state.x, everywhere, &nodes, |_| true);
         self.clock.bound_s += t.elapsed().as_secs_f64();
-        if let Some(Some((b, _))) = bound {
+        if let Some((b, _)) = bound {
             match &mut self.watch {
                 // Under the spectral bound the Silling–Askari one only says when to look.
                 Some(w) if self.time_step.spectral.is_some() => {
@@ -274,6 +274,7 @@ impl Simulation {
                 _ => note_bound(&mut self.bound_seen, b, state.t),
             }
         }
+        nodes
     }
 
     /// Under Silling–Askari with the step following the bound down: a bound `b` whose

@@ -82,19 +82,40 @@ pub fn bound_at(model: &Model, x: &[Vector3<f64>]) -> Option<(f64, usize)> {
     bound_of(model, x, |_| true)
 }
 
+/// The effects multiple time stepping steps once per outer step (`run.vdw_every`): vdW.
+pub fn slow(name: &str) -> bool {
+    name == crate::effects::vdw::NAME
+}
+
 /// The Silling–Askari bound of the vdW forces alone at `x` (ns), and the node that sets it:
 /// the outer step's under multiple time stepping.
 pub fn vdw_bound_at(model: &Model, x: &[Vector3<f64>]) -> Option<(f64, usize)> {
-    bound_of(model, x, |n| n == crate::effects::vdw::NAME)
+    bound_of(model, x, slow)
 }
 
-/// As [`vdw_bound_at`] over the nodes `nodes` only.
-pub fn vdw_bound_at_nodes(
+/// The bound of the effects `pick` names where a force evaluation's upkeep changed
+/// interacting pairs: everywhere after a full build of a list (`everywhere`), at `nodes`
+/// otherwise; None when there are none or nothing is stiff there.
+pub fn bound_where(
     model: &Model,
     x: &[Vector3<f64>],
+    everywhere: bool,
     nodes: &[u32],
+    pick: impl Fn(&str) -> bool,
 ) -> Option<(f64, usize)> {
-    bound_at_nodes_of(model, x, nodes, |n| n == crate::effects::vdw::NAME)
+    if everywhere {
+        bound_of(model, x, pick)
+    } else if nodes.is_empty() {
+        None
+    } else {
+        bound_at_nodes_of(model, x, nodes, pick)
+    }
+}
+
+/// The number of steps of `dt` that cover `duration` (at least one; a last step that would
+/// overshoot by less than 1e-9 of a step is not taken).
+pub fn steps_for(duration: f64, dt: f64) -> f64 {
+    (duration / dt - 1e-9).ceil().max(1.0)
 }
 
 fn bound_of(
@@ -228,7 +249,7 @@ pub fn choose(scene: &LoadedScene, model: &Model) -> Result<TimeStep> {
             ),
         });
     }
-    let steps = (r.duration / dt - 1e-9).ceil().max(1.0);
+    let steps = steps_for(r.duration, dt);
     // A zero bound (a node of another fibre exactly on a node under raw LJ, or a zero-length
     // bond with no length floor, is infinitely stiff) gives dt = 0 and a run that never ends;
     // a bound of 1e-40 ns one that cannot. Past 2^53 steps the step count is not even exact in

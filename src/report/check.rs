@@ -98,12 +98,10 @@ pub fn check(scene: &LoadedScene, opts: &CheckOptions) -> Result<CheckReport> {
     let step = stable::choose(scene, &model)?;
     let mut sim = Simulation::new(model, step);
     let derived = sim.derived();
+    // As in the run's summary.
     let every = sim.time_step.vdw_every;
-    let (vdw_every, dt_inner_ns) = if every > 1 {
-        (Some(every), Some(sim.time_step.inner(sim.dt)))
-    } else {
-        (None, None)
-    };
+    let vdw_every = (every > 1).then_some(every);
+    let dt_inner_ns = (every > 1).then(|| sim.time_step.inner(sim.dt));
     let x = sim.state.x.clone();
     let pre = sim.model.preflight(&x, &sim.state.f);
     let mut warnings = pre.warnings;

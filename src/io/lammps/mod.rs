@@ -201,7 +201,7 @@ pub fn export(scene: &LoadedScene, model: &Model, opts: &ExportOptions) -> Resul
     // Multiple time stepping stays out of the deck: it steps every force at the inner step.
     let dt = step.inner(step.dt);
     let steps = opts.steps.unwrap_or(if step.vdw_every > 1 {
-        ((step.duration / dt - 1e-9).ceil().max(1.0)) as u64
+        crate::integrate::stable::steps_for(step.duration, dt) as u64
     } else {
         step.steps
     });
