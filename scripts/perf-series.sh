@@ -66,7 +66,9 @@ for p in phases:
     print(f"{p:14} {a:10.3f} {b:10.3f} {b / a if a > 0 else float('nan'):8.2f}")
 PY
 stamp "spectral S2, 2 threads"
-$P run scenes/s2_spectral.toml --out "$out/spectral" --quiet --threads 2 2>&1 | grep -E "^(peak|checks)"
+# It fails its checks as documented (exit status 3).
+{ $P run scenes/s2_spectral.toml --out "$out/spectral" --quiet --threads 2 2>&1 || [ $? -eq 3 ]; } |
+  grep -E "^(peak|checks)"
 python3 -c "import json, sys; d = json.load(open(sys.argv[1])); print('wall', round(d['wall_s'], 1), 's,', d['steps'], 'steps; engine', d['engine'])" "$out/spectral/summary.json"
 for k in 1 2 3; do
   stamp "S2 with the vdW forces every 3 steps, 2 threads, run $k"

@@ -25,7 +25,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scene: history.csv, summary.json and VTK frames in the output folder.
+    /// Run a scene: history.csv, summary.json and VTK frames in the output folder. A run
+    /// that fails its own checks (energy balance, step bound) keeps them and exits with 3.
     Run {
         /// Scene file (TOML); without one, the built-in paper run S2 (biaxial RVE with vdW).
         scene: Option<PathBuf>,
@@ -299,7 +300,14 @@ fn run_scene(scene: Option<&Path>, opts: RunOptions) -> Result<()> {
         })
         .collect();
     println!("wrote {}/{}", opts.out.display(), files.join(", "));
-    Ok(())
+    if c.valid {
+        Ok(())
+    } else {
+        Err(Error::ChecksFailed {
+            failed: c.failed.join("; "),
+            out: opts.out.clone(),
+        })
+    }
 }
 
 /// `perinet study ARGS`. The studies are a crate on top of the engine (`studies/`,

@@ -36,6 +36,9 @@ pub enum Error {
         bound: f64,
         kind: &'static str,
     },
+    /// A run that completed and wrote its outputs but failed its own checks (exit status 3).
+    #[error("the run failed its checks ({failed}); its outputs are in {}", out.display())]
+    ChecksFailed { failed: String, out: PathBuf },
     #[error("the run went non-finite at step {} (t = {} ns): node {}, {}; the last good state is in {}", failure.step, failure.time, failure.node, failure.effect, saved.display())]
     NonFinite { failure: NonFinite, saved: PathBuf },
     /// What a LAMMPS deck cannot express, for a scene file.

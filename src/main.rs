@@ -14,7 +14,12 @@ fn main() -> std::process::ExitCode {
                 src = s.source();
             }
             eprintln!("{msg}");
-            std::process::ExitCode::from(2)
+            // A run that failed its checks completed: its own status, apart from refusals.
+            let code = match e {
+                perinet::error::Error::ChecksFailed { .. } => 3,
+                _ => 2,
+            };
+            std::process::ExitCode::from(code)
         }
     }
 }

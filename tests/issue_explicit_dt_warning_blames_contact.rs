@@ -19,11 +19,28 @@ fn scene(run: &str) -> String {
     )
 }
 
+/// The run's summary. Every run here steps above a bound it meets, so it fails its checks:
+/// it keeps its outputs, says why on stderr and exits with status 3.
 fn summary(text: &str) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("s.toml"), text).unwrap();
-    perinet_ok(dir.path(), &["run", "s.toml", "--out", "o", "--quiet"]);
-    serde_json::from_slice(&std::fs::read(dir.path().join("o/summary.json")).unwrap()).unwrap()
+    let out = perinet(dir.path(), &["run", "s.toml", "--out", "o", "--quiet"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains(
+            "error: the run failed its checks (the time step was above a stable bound met \
+             during the run); its outputs are in o"
+        ),
+        "{stderr}"
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("checks FAILED: "));
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("o/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["checks"]["valid"], false);
+    assert!(dir.path().join("o/history.csv").exists());
+    s
 }
 
 #[test]
