@@ -651,7 +651,8 @@ fn every_bad_scene_is_refused_with_a_useful_message_and_writes_nothing() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// The same over-large step runs when the scene says so, with a warning.
+/// The same over-large step runs when the scene says so, with a warning; the run then fails
+/// its step check, keeps its outputs and exits with status 3.
 #[test]
 fn unstable_dt_runs_with_a_warning_when_allowed() {
     let tmp = tempfile::tempdir().unwrap();
@@ -667,9 +668,13 @@ fn unstable_dt_runs_with_a_warning_when_allowed() {
         &["run", "allowed.toml", "--out", "out", "--quiet"],
     );
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
     assert!(
         stderr.contains("warning: time step 0.5 ns is above the stable bound"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("error: the run failed its checks (the time step was above a stable bound"),
         "{stderr}"
     );
     let summary: serde_json::Value =

@@ -57,7 +57,15 @@ fn run_to_end(scene: &Path, out: &Path, resume: bool) {
         c.arg("--resume");
     }
     let st = c.status().expect("perinet runs");
-    assert!(st.success(), "run failed: {st}");
+    // A run that completed: 0, or 3 when it failed its checks (the spectral scene's overrun).
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let owed = if summary["checks"]["valid"] == true {
+        0
+    } else {
+        3
+    };
+    assert_eq!(st.code(), Some(owed), "run failed: {st}");
 }
 
 #[test]

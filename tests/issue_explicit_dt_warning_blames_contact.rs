@@ -27,17 +27,16 @@ fn summary(text: &str) -> serde_json::Value {
     let out = perinet(dir.path(), &["run", "s.toml", "--out", "o", "--quiet"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(3), "{stderr}");
-    assert!(
-        stderr.contains(
-            "error: the run failed its checks (the time step was above a stable bound met \
-             during the run); its outputs are in o"
-        ),
-        "{stderr}"
-    );
+    for part in [
+        "error: the run failed its checks (",
+        "the time step was above a stable bound met during the run",
+        "; its outputs are in o",
+    ] {
+        assert!(stderr.contains(part), "{part:?} missing:\n{stderr}");
+    }
     assert!(String::from_utf8_lossy(&out.stdout).contains("checks FAILED: "));
     let s: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.path().join("o/summary.json")).unwrap())
-            .unwrap();
+        serde_json::from_slice(&std::fs::read(dir.path().join("o/summary.json")).unwrap()).unwrap();
     assert_eq!(s["checks"]["valid"], false);
     assert!(dir.path().join("o/history.csv").exists());
     s

@@ -42,9 +42,11 @@ fn run(dt_line: &str) -> (serde_json::Value, String, Vec<Vec<f64>>) {
         ])
         .output()
         .unwrap();
-    assert!(o.status.success());
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // A run that completed: 0, or 3 when it failed its checks.
+    let owed = if s["checks"]["valid"] == true { 0 } else { 3 };
+    assert_eq!(o.status.code(), Some(owed));
     let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let rows = hist
         .lines()

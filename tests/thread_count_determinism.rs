@@ -151,7 +151,7 @@ fn history_and_state_identical_for_one_and_two_threads() {
 fn run_on_one_and_two_threads(dir: &std::path::Path) {
     for t in ["1", "2"] {
         let out = format!("t{t}");
-        perinet_ok(
+        perinet_ran(
             dir,
             &[
                 "run",

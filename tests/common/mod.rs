@@ -157,6 +157,38 @@ pub fn perinet_ok(dir: &Path, args: &[&str]) -> String {
     String::from_utf8(out.stdout).expect("utf-8 stdout")
 }
 
+/// The exit status `perinet run` owes a run that completed with this `summary.json`: 0 when
+/// it passed its checks, 3 when it failed them.
+pub fn status_for(summary: &Path) -> i32 {
+    let s: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(summary).unwrap_or_else(|e| panic!("{summary:?}: {e}")),
+    )
+    .expect("summary.json is JSON");
+    if s["checks"]["valid"] == true {
+        0
+    } else {
+        3
+    }
+}
+
+/// Runs `perinet run …` (`args` with its `--out DIR`), requires that the run completed, with
+/// the status its checks call for ([`status_for`]), and returns stdout.
+pub fn perinet_ran(dir: &Path, args: &[&str]) -> String {
+    let out = perinet(dir, args);
+    let folder = args
+        .iter()
+        .position(|&a| a == "--out")
+        .map(|k| args[k + 1])
+        .expect("a run with --out");
+    assert_eq!(
+        out.status.code(),
+        Some(status_for(&dir.join(folder).join("summary.json"))),
+        "perinet {args:?}:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("utf-8 stdout")
+}
+
 /// history.csv as (header, rows of numbers).
 pub fn read_history(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
