@@ -22,7 +22,8 @@
 # is written against the engine at the commit that added it; a later src/ may need it
 # written again. Its tests are HEAD's: on the patched tree the brute-force check of
 # kept_list_holds_every_pair_in_reach (every pair within the cut-off listed, at each of 400
-# steps of drifting and whipping nodes) passes, while that test's bound on full builds and
+# steps of drifting and whipping nodes) passes in its first setting (32 strays; the test
+# stops there, so its second does not run), while that test's bound on full builds and
 # upkeep_follows_the_moves (a lone node's move asks for a search; with frames a node alone
 # in its block moves with its frame) fail: they are HEAD's upkeep policy, not the guarantee.
 set -euo pipefail
