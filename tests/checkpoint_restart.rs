@@ -2,6 +2,8 @@
 //! history identical, byte for byte, to the uninterrupted run (issue 5), and so is its LAMMPS
 //! dump (issue 12).
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -58,13 +60,7 @@ fn run_to_end(scene: &Path, out: &Path, resume: bool) {
     }
     let st = c.status().expect("perinet runs");
     // A run that completed: 0, or 3 when it failed its checks (the spectral scene's overrun).
-    let summary: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
-    let owed = if summary["checks"]["valid"] == true {
-        0
-    } else {
-        3
-    };
+    let owed = common::status_for(&out.join("summary.json"));
     assert_eq!(st.code(), Some(owed), "run failed: {st}");
 }
 

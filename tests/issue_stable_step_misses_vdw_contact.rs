@@ -9,6 +9,8 @@
 //! their starting pairs add no stiffness), vdW 30x, no contact branch; attraction pulls them
 //! into contact within a fraction of a nanosecond.
 
+mod common;
+
 use std::process::Command;
 
 const SCENE: &str = r#"
@@ -45,7 +47,7 @@ fn run(dt_line: &str) -> (serde_json::Value, String, Vec<Vec<f64>>) {
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     // A run that completed: 0, or 3 when it failed its checks.
-    let owed = if s["checks"]["valid"] == true { 0 } else { 3 };
+    let owed = common::status_for(&out.join("summary.json"));
     assert_eq!(o.status.code(), Some(owed));
     let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let rows = hist
