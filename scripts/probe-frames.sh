@@ -30,26 +30,20 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SCENE=${1:-}
 SIDES=${SIDES:-2 3 5}
-WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-frames
-tree=$WORK/tree
+. scripts/load.sh
+. scripts/probes/engine.sh
+probe_engine frames
 rm -rf "$WORK"/out-*
-mkdir -p "$WORK"
-if [ -d "$tree" ]; then
-  git worktree remove --force "$tree"
-fi
-git worktree add --detach "$tree" HEAD >/dev/null
-git -C "$tree" apply "$PWD/scripts/probes/frames.patch"
-(cd "$tree" && CARGO_TARGET_DIR="$WORK/target" cargo build --release -q --bin perinet)
-cargo build --release -q --bin perinet
-load() { cut -d' ' -f1 /proc/loadavg; }
 runs=()
-echo "HEAD load $(load)" >"$WORK/loads.txt"
+load_start
+echo "HEAD load $LOAD" >"$WORK/loads.txt"
 # shellcheck disable=SC2086 # SCENE is one path or nothing
 ./target/release/perinet run $SCENE --out "$WORK/out-head" --quiet >/dev/null
 for side in $SIDES; do
-  echo "$side load $(load)" >>"$WORK/loads.txt"
+  load_start
+  echo "$side load $LOAD" >>"$WORK/loads.txt"
   # shellcheck disable=SC2086
-  PERINET_PROBE_BLOCK=$side "$WORK/target/release/perinet" run $SCENE \
+  PERINET_PROBE_BLOCK=$side "$PROBE" run $SCENE \
     --out "$WORK/out-$side" --quiet 2>"$WORK/probe-$side.txt" >/dev/null
   runs+=("$side")
 done
@@ -89,4 +83,4 @@ for side in sides:
           f"{v['movers']}, {v['strays']} | {r} | {u:.1f} | {w:.1f} |")
 sys.exit(1 if failed else 0)
 PY
-git worktree remove --force "$tree"
+probe_done

@@ -20,19 +20,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SCENE=${1:-}
-WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-movers
-tree=$WORK/tree
+. scripts/probes/engine.sh
+probe_engine movers
 rm -rf "$WORK/out-probe" "$WORK/out-head"
-mkdir -p "$WORK"
-if [ -d "$tree" ]; then
-  git worktree remove --force "$tree"
-fi
-git worktree add --detach "$tree" HEAD >/dev/null
-git -C "$tree" apply "$PWD/scripts/probes/movers.patch"
-(cd "$tree" && CARGO_TARGET_DIR="$WORK/target" cargo build --release -q --bin perinet)
-cargo build --release -q --bin perinet
 # shellcheck disable=SC2086 # SCENE is one path or nothing
-PERINET_PROBE_MOVERS=1 "$WORK/target/release/perinet" run $SCENE --out "$WORK/out-probe" \
+PERINET_PROBE_MOVERS=1 "$PROBE" run $SCENE --out "$WORK/out-probe" \
   --quiet 2>"$WORK/probe.txt" >/dev/null
 # shellcheck disable=SC2086
 ./target/release/perinet run $SCENE --out "$WORK/out-head" --quiet >/dev/null
@@ -77,4 +69,4 @@ for lo, hi in windows:
     print(f"| {lo:.0f}–{hi:.0f} | {len(sel)} | {movers / len(sel):.0f} | {share('global_left'):.3f} | "
           f"{share('fibre_left'):.3f} | {share('local_left'):.4f} | {share('pair_left'):.4f} |")
 PY
-git worktree remove --force "$tree"
+probe_done

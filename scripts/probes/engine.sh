@@ -1,0 +1,24 @@
+# shellcheck shell=bash
+# Sourced by the probe scripts (scripts/probe-*.sh): a probe engine, HEAD with one of the
+# patches here, built in a git worktree beside HEAD's own engine.
+#
+#   probe_engine NAME   # WORK=target/probe-NAME; HEAD + scripts/probes/NAME.patch in the
+#                       # worktree WORK/tree, built into WORK/target (PROBE: its perinet);
+#                       # HEAD's engine built into target/ as usual
+#   probe_done          # removes the worktree
+probe_engine() {
+  WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-$1
+  mkdir -p "$WORK"
+  if [ -d "$WORK/tree" ]; then
+    git worktree remove --force "$WORK/tree"
+  fi
+  git worktree add --detach "$WORK/tree" HEAD >/dev/null
+  git -C "$WORK/tree" apply "$PWD/scripts/probes/$1.patch"
+  (cd "$WORK/tree" && CARGO_TARGET_DIR="$WORK/target" cargo build --release -q --bin perinet)
+  cargo build --release -q --bin perinet
+  # shellcheck disable=SC2034 # read by the scripts that source this
+  PROBE=$WORK/target/release/perinet
+}
+probe_done() {
+  git worktree remove --force "$WORK/tree"
+}
