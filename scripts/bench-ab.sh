@@ -34,20 +34,15 @@ for ((k = 1; k <= ROUNDS; k++)); do
   order=(ref new)
   ((k % 2 == 0)) && order=(new ref)
   for who in "${order[@]}"; do
-    out=$WORK/runs/$who-$k
-    load_start
     # shellcheck disable=SC2086 # SCENE is one path or nothing
-    "${BIN[$who]}" run $SCENE --out "$out" --quiet --threads "$THREADS" >/dev/null
-    printf 'round %d %-3s load %5s  stolen %6s %%  ' "$k" "$who" "$LOAD" "$(stolen)"
-    python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))
-print("wall %.3f s, checks %s" % (s["wall_s"], "passed" if s["checks"]["valid"] else "FAILED"))' \
-      "$out/summary.json"
+    timed_run "$(printf 'round %d %-3s' "$k" "$who")" "${BIN[$who]}" "$WORK/runs/$who-$k" $SCENE
   done
 done
 
 same=0
 base=$WORK/runs/ref-1
-for out in "$WORK"/runs/*-*; do
+for out in "$WORK"/runs/*-*/; do
+  out=${out%/}
   [ "$out" = "$base" ] && continue
   for f in history.csv $(cd "$base" && ls run.pvd vtk/* 2>/dev/null); do
     if ! cmp -s "$base/$f" "$out/$f"; then
@@ -58,28 +53,15 @@ for out in "$WORK"/runs/*-*; do
 done
 [ "$same" -eq 0 ] && echo "every run's history.csv and VTK frames are ref-1's, byte for byte"
 
-python3 - "$WORK/runs" <<'PY'
-import json, os, statistics, sys
-root = sys.argv[1]
-def phases(s):
-    t = s["timing"]
-    out = {"run": s["wall_s"]}
-    for e in t["effects"]:
-        out[e["name"] + " forces"] = e["forces_s"]
-        out[e["name"] + " upkeep"] = e["upkeep_s"]
-    for k in ["integrate", "measure", "bound", "output", "relax", "other"]:
-        out[k] = t[k + "_s"]
-    return out
-runs = {"ref": [], "new": []}
-for d in sorted(os.listdir(root)):
-    runs[d.split("-")[0]].append(phases(json.load(open(os.path.join(root, d, "summary.json")))))
-for w in runs:
-    print(f"{w}: engine {json.load(open(os.path.join(root, w + '-1', 'summary.json')))['engine']}")
-med = {w: {k: statistics.median(r[k] for r in rs) for k in rs[0]} for w, rs in runs.items()}
-print(f"{'median (s)':<16}{'reference':>12}{'new':>12}{'new / ref':>12}")
-for k in med["ref"]:
-    a, b = med["ref"][k], med["new"][k]
-    ratio = f"{b / a:12.3f}" if a > 0 else f"{'-':>12}"
-    print(f"{k:<16}{a:12.3f}{b:12.3f}{ratio}")
+python3 - "$WORK/runs" "$ROUNDS" <<'PY'
+import json, os, sys
+sys.path.insert(0, "scripts")
+from runs import print_medians
+root, rounds = sys.argv[1], int(sys.argv[2])
+runs = {w: [json.load(open(os.path.join(root, f"{w}-{k}", "summary.json")))
+            for k in range(1, rounds + 1)] for w in ("ref", "new")}
+for w, rs in runs.items():
+    print(f"{w}: engine {rs[0]['engine']}")
+print_medians(runs["ref"], runs["new"], ("reference", "new", "new / ref"))
 PY
 exit $same

@@ -92,32 +92,18 @@ for ((k = 1; k <= ROUNDS; k++)); do
   order=(head probe)
   ((k % 2 == 0)) && order=(probe head)
   for who in "${order[@]}"; do
-    out=$WORK/runs/$who-$k
-    load_start
     # shellcheck disable=SC2086 # SCENE is one path or nothing
-    "${BIN[$who]}" run $SCENE --out "$out" --quiet --threads "$THREADS" >/dev/null \
-      2>"$WORK/runs/$who-$k.stderr"
-    printf 'round %d %-5s load %5s  stolen %6s %%  ' "$k" "$who" "$LOAD" "$(stolen)"
-    python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))
-print("wall %.3f s, checks %s" % (s["wall_s"], "passed" if s["checks"]["valid"] else "FAILED"))' \
-      "$out/summary.json"
+    timed_run "$(printf 'round %d %-5s' "$k" "$who")" "${BIN[$who]}" "$WORK/runs/$who-$k" $SCENE
   done
 done
 
 status=0
 python3 - "$WORK/runs" "$ROUNDS" <<'PY' || status=$?
 import csv, filecmp, json, os, statistics, sys
+sys.path.insert(0, "scripts")
+from runs import phases, print_medians
 root, rounds = sys.argv[1], int(sys.argv[2])
 counters = {"vdw_pairs", "neighbour_rebuilds", "neighbour_row_searches"}
-def phases(s):
-    t = s["timing"]
-    out = {"run": s["wall_s"]}
-    for e in t["effects"]:
-        out[e["name"] + " forces"] = e["forces_s"]
-        out[e["name"] + " upkeep"] = e["upkeep_s"]
-    for k in ["integrate", "measure", "bound", "output", "other"]:
-        out[k] = t[k + "_s"]
-    return out
 def columns(d):
     rows = list(csv.reader(open(os.path.join(d, "history.csv"))))
     keep = [c for c, name in enumerate(rows[0]) if name not in counters]
@@ -144,13 +130,7 @@ for w, rs in runs.items():
     last = list(csv.DictReader(open(os.path.join(root, f"{w}-1", "history.csv"))))[-1]
     print(f"{w}: engine {rs[0]['engine']}; full builds {last.get('neighbour_rebuilds')}, "
           f"row searches {last.get('neighbour_row_searches')}, pairs at the end {last.get('vdw_pairs')}")
-med = {w: {k: statistics.median(phases(s)[k] for s in rs) for k in phases(rs[0])}
-       for w, rs in runs.items()}
-print(f"{'median (s)':<16}{'head':>12}{'probe':>12}{'probe / head':>14}")
-for k in med["head"]:
-    a, b = med["head"][k], med["probe"][k]
-    ratio = f"{b / a:14.3f}" if a > 0 else f"{'-':>14}"
-    print(f"{k:<16}{a:12.3f}{b:12.3f}{ratio}")
+print_medians(runs["head"], runs["probe"], ("head", "probe", "probe / head"))
 for w, rs in runs.items():
     per = ", ".join(f"{phases(s)['vdw forces'] / phases(s)['bond forces']:.3f}" for s in rs)
     print(f"{w}: vdW forces / bond forces by run: {per}")

@@ -27,13 +27,7 @@ cd "$(dirname "$0")/.."
 ROUNDS=${ROUNDS:-3}
 . scripts/load.sh
 . scripts/probes/engine.sh
-WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-cluster
-mkdir -p "$WORK"
-if [ -d "$WORK/tree" ]; then
-  git worktree remove --force "$WORK/tree"
-fi
-git worktree add --detach "$WORK/tree" HEAD >/dev/null
-git -C "$WORK/tree" apply "$PWD/scripts/probes/cluster.patch"
+probe_tree cluster
 echo "probe cluster (HEAD $(git rev-parse --short HEAD) + scripts/probes/cluster.patch)"
 for ((k = 1; k <= ROUNDS; k++)); do
   load_start

@@ -2,11 +2,12 @@
 # Sourced by the probe scripts (scripts/probe-*.sh): a probe engine, HEAD with one of the
 # patches here, built in a git worktree beside HEAD's own engine.
 #
-#   probe_engine NAME   # WORK=target/probe-NAME; HEAD + scripts/probes/NAME.patch in the
-#                       # worktree WORK/tree, built into WORK/target (PROBE: its perinet);
+#   probe_tree NAME     # WORK=target/probe-NAME; HEAD + scripts/probes/NAME.patch in the
+#                       # worktree WORK/tree (a previous one removed first)
+#   probe_engine NAME   # probe_tree NAME, built into WORK/target (PROBE: its perinet);
 #                       # HEAD's engine built into target/ as usual
 #   probe_done          # removes the worktree
-probe_engine() {
+probe_tree() {
   WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-$1
   mkdir -p "$WORK"
   if [ -d "$WORK/tree" ]; then
@@ -14,6 +15,9 @@ probe_engine() {
   fi
   git worktree add --detach "$WORK/tree" HEAD >/dev/null
   git -C "$WORK/tree" apply "$PWD/scripts/probes/$1.patch"
+}
+probe_engine() {
+  probe_tree "$1"
   (cd "$WORK/tree" && CARGO_TARGET_DIR="$WORK/target" cargo build --release -q --bin perinet)
   cargo build --release -q --bin perinet
   # shellcheck disable=SC2034 # read by the scripts that source this
