@@ -17,6 +17,7 @@ use super::lj::LjLaw;
 use super::{Ctx, Effect, EffectSection, EffectState, Sections, Setup, MIN_LEN};
 use crate::error::{Checker, Result};
 use crate::neighbours::cells::CellList;
+use crate::neighbours::clusters::Clusters;
 use crate::neighbours::slack::SlackRows;
 use crate::network::topology::{BondKind, Topology};
 use nalgebra::Vector3;
@@ -501,12 +502,68 @@ impl Vdw {
             self.crosslinked = Crosslinked::of(topo, x.len());
         }
         let (xl, rule) = (&self.crosslinked, self.rule);
-        // The old cells go first: the two never take memory at once.
+        let clusters = Clusters::search(x, fibre, reach);
+        let r2 = reach * reach;
+        // Each node's row from the nodes of its cluster's partners, whole and increasing: in
+        // parallel over runs of clusters, the runs' rows then laid out one after another.
+        type Part = ((Vec<u32>, Vec<u32>), (Vec<u32>, Vec<(u32, u32)>));
+        let parts: Vec<Part> = clusters
+            .runs(ROWS_PER_TASK)
+            .into_par_iter()
+            .map(|run| {
+                let (mut plain, mut tagged): Part = Default::default();
+                // Room for every candidate of the run's nodes at once.
+                let most = run
+                    .clone()
+                    .map(|a| clusters.nodes(a).len() * clusters.room(a));
+                plain.1.resize(most.sum(), 0);
+                let mut p0 = 0;
+                for a in run {
+                    let nodes = clusters.nodes(a);
+                    let mut k = clusters.rows_within(x, a, r2, &mut plain.1[p0..], &mut plain.0);
+                    let first = plain.0.len() - nodes.len();
+                    if nodes.clone().any(|i| xl.off[i] != xl.off[i + 1]) {
+                        // Crosslinked nodes: the rule decides their pairs.
+                        let (mut from, mut w) = (p0, p0);
+                        for (e, i) in nodes.enumerate() {
+                            let len = plain.0[first + e] as usize;
+                            let (w0, t0) = (w, tagged.1.len());
+                            for r in from..from + len {
+                                let j = plain.1[r];
+                                match keep(xl, rule, tags, i, j) {
+                                    Some(UNTAGGED) => {
+                                        plain.1[w] = j;
+                                        w += 1;
+                                    }
+                                    Some(t) => tagged.1.push((j, t)),
+                                    None => {}
+                                }
+                            }
+                            from += len;
+                            plain.0[first + e] = (w - w0) as u32;
+                            tagged.0.push((tagged.1.len() - t0) as u32);
+                        }
+                        k = w - p0;
+                    } else {
+                        tagged.0.extend(std::iter::repeat_n(0, nodes.len()));
+                    }
+                    p0 += k;
+                }
+                // Only the entries kept while the other runs are searched.
+                plain.1.truncate(p0);
+                plain.1.shrink_to_fit();
+                (plain, tagged)
+            })
+            .collect();
+        drop(clusters);
+        let (plain, tagged): (Vec<_>, Vec<_>) = parts.into_iter().unzip();
+        self.plain.fill_rows(&plain);
+        self.tagged.fill_rows(&tagged);
+        drop((plain, tagged));
+        // The cells for the row searches between builds. The old cells go first: the two
+        // never take memory at once.
         self.cells = None;
-        let cells = CellList::for_search(x, fibre, reach);
-        let pairs = crate::neighbours::cells::pairs_of(&cells, |i, j| keep(xl, rule, tags, i, j));
-        self.cells = Some(cells);
-        self.store(x.len(), &pairs);
+        self.cells = Some(CellList::for_search(x, fibre, reach));
         self.x_build.clear();
         self.x_build.extend_from_slice(x);
         self.x_ref.clear();
@@ -783,54 +840,6 @@ impl Vdw {
             e += run;
         }
         None
-    }
-
-    /// Stores a freshly built list from its pairs (each once): every pair in the rows of both
-    /// its nodes, the tagged ones apart, each row increasing.
-    fn store(&mut self, n: usize, pairs: &[Vec<(u32, u32, u32)>]) {
-        // Each row's length, counted in parallel over runs of the parts (sums of integers:
-        // the same in any order).
-        let per = pairs.len().div_ceil(rayon::current_num_threads()).max(1);
-        let plain = pairs
-            .par_chunks(per)
-            .map(|parts| {
-                let mut lens = vec![0u32; n];
-                for &(i, j, t) in parts.iter().flatten() {
-                    if t == UNTAGGED {
-                        lens[i as usize] += 1;
-                        lens[j as usize] += 1;
-                    }
-                }
-                lens
-            })
-            .reduce_with(|mut a, b| {
-                a.iter_mut().zip(&b).for_each(|(a, b)| *a += b);
-                a
-            })
-            .unwrap_or_else(|| vec![0; n]);
-        // The tagged pairs (crosslinked, a few) apart, in the parts' order, so that their
-        // rows are filled from them alone and not from another pass over every pair.
-        let crosslinked: Vec<(u32, u32, u32)> = pairs
-            .par_iter()
-            .flat_map_iter(|part| part.iter().copied().filter(|e| e.2 != UNTAGGED))
-            .collect();
-        let mut tagged = vec![0u32; n];
-        for &(i, j, _) in &crosslinked {
-            tagged[i as usize] += 1;
-            tagged[j as usize] += 1;
-        }
-        self.plain.lay_out(&plain);
-        self.tagged.lay_out(&tagged);
-        self.plain.fill_pairs(
-            pairs,
-            |&(i, j, t)| (t == UNTAGGED).then_some([(i, j), (j, i)]),
-            |&j| j,
-        );
-        self.tagged.fill_pairs(
-            std::slice::from_ref(&crosslinked),
-            |&(i, j, t)| Some([(i, (j, t)), (j, (i, t))]),
-            |e| e.0,
-        );
     }
 
     /// Whether a listed pair with this tag acts.
@@ -1393,6 +1402,9 @@ const BLOCK: usize = 8;
 /// A full build instead of searching rows again once more than one node in this many (plus
 /// 16) needs it.
 const MOVERS_PER_BUILD: usize = 64;
+
+/// Rows per task of a full build (about: a task takes whole clusters).
+const ROWS_PER_TASK: usize = 512;
 
 /// Pairs across a cut plane from which their forces are found in parallel.
 const CUT_PAIRS_IN_PARALLEL: usize = 4096;

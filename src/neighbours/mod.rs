@@ -9,6 +9,7 @@
 //! the exact 3-D test on the candidates keeps the answer the same.
 
 pub mod cells;
+pub mod clusters;
 pub mod slack;
 
 use kiddo::immutable::float::kdtree::ImmutableKdTree;

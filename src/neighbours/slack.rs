@@ -36,99 +36,51 @@ impl<T: Copy + Default> SlackRows<T> {
         rows
     }
 
-    /// The store (its memory kept) becomes empty rows, row i with room for `lens[i]` entries
-    /// (and its slack), to be filled by [`Self::fill_pairs`].
-    pub fn lay_out(&mut self, lens: &[u32]) {
-        let total = lens.iter().map(|&l| l as usize).sum::<usize>();
-        self.clear(lens.len(), total);
+    /// The store (its memory kept) becomes the rows of `parts`, one after another: each part
+    /// the lengths of its rows and their entries, one row after another. Each row gets its
+    /// room (and slack); the parts are copied in parallel.
+    pub fn fill_rows(&mut self, parts: &[(Vec<u32>, Vec<T>)])
+    where
+        T: Send + Sync,
+    {
+        let lens = parts.iter().map(|p| p.0.len()).sum::<usize>();
+        let total = parts.iter().map(|p| p.1.len()).sum::<usize>();
+        self.clear(lens, total);
         let mut at = 0u32;
-        for &len in lens {
+        for &len in parts.iter().flat_map(|p| &p.0) {
             let cap = room(len as usize) as u32;
             self.start.push(at);
-            self.len.push(0);
+            self.len.push(len);
             self.cap.push(cap);
             at += cap;
         }
         self.data.resize(at as usize, T::default());
-    }
-
-    /// The rows just laid out ([`Self::lay_out`]) filled from pairs: `ends(p)` gives pair p's
-    /// two entries (row, item), or None for a pair left out; each row then sorted by `key`
-    /// (with keys unique within a row, the rows do not depend on the pairs' order). In
-    /// parallel: each task takes a range of rows, reads every pair and keeps the entries of
-    /// its rows.
-    pub fn fill_pairs<P: Sync, K: Ord>(
-        &mut self,
-        parts: &[Vec<P>],
-        ends: impl Fn(&P) -> Option<[(u32, T); 2]> + Sync,
-        key: impl Fn(&T) -> K + Sync,
-    ) where
-        T: Send + Sync,
-    {
-        let n = self.rows();
-        assert!(
-            self.live == 0 && self.start.windows(2).all(|w| w[0] <= w[1]),
-            "fill_pairs follows lay_out"
-        );
-        let tasks = rayon::current_num_threads().clamp(1, n.max(1));
-        // Row ranges of about equal room, each with its data and lengths.
-        let total = self.data.len();
-        let mut bounds = vec![0usize];
-        for k in 1..tasks {
-            let want = (k * total / tasks) as u32;
-            bounds.push(self.start.partition_point(|&s| s < want).max(bounds[k - 1]));
+        self.live = total;
+        // Each part's rows, with the slots from its first row's start to the next part's.
+        let mut pieces = Vec::with_capacity(parts.len());
+        let (mut data, mut row) = (&mut self.data[..], 0usize);
+        for p in parts {
+            let first = row;
+            row += p.0.len();
+            let end =
+                self.start.get(row).map_or(at, |&s| s) - self.start.get(first).map_or(at, |&s| s);
+            let (d, rest) = std::mem::take(&mut data).split_at_mut(end as usize);
+            pieces.push((first, d, p));
+            data = rest;
         }
-        bounds.push(n);
-        let mut pieces = Vec::with_capacity(tasks);
-        let (mut data, mut len) = (&mut self.data[..], &mut self.len[..]);
-        let mut taken = 0usize;
-        for w in bounds.windows(2) {
-            let end = if w[1] == n {
-                total
-            } else {
-                self.start[w[1]] as usize
-            };
-            let (d, rest) = std::mem::take(&mut data).split_at_mut(end - taken);
-            let (l, lrest) = std::mem::take(&mut len).split_at_mut(w[1] - w[0]);
-            pieces.push((w[0]..w[1], taken, d, l));
-            (data, len, taken) = (rest, lrest, end);
-        }
-        let (start, cap) = (&self.start, &self.cap);
+        let start = &self.start;
         use rayon::prelude::*;
-        let filled: usize = pieces
+        pieces
             .into_par_iter()
-            .map(|(rows, base, data, len)| {
-                // Each row's next free slot and the end of its room, in this piece's data:
-                // one array to read per entry.
-                let mut slots: Vec<(u32, u32)> = rows
-                    .clone()
-                    .map(|i| {
-                        let s = start[i] - base as u32;
-                        (s, s + cap[i])
-                    })
-                    .collect();
-                for p in parts.iter().flatten() {
-                    for (i, item) in ends(p).into_iter().flatten() {
-                        let i = i as usize;
-                        if rows.contains(&i) {
-                            let slot = &mut slots[i - rows.start];
-                            assert!(slot.0 < slot.1, "row {i} is full");
-                            data[slot.0 as usize] = item;
-                            slot.0 += 1;
-                        }
-                    }
+            .for_each(|(first, d, (lens, items))| {
+                let base = start.get(first).map_or(0, |&s| s as usize);
+                let mut from = 0;
+                for (k, &len) in lens.iter().enumerate() {
+                    let (s, len) = (start[first + k] as usize - base, len as usize);
+                    d[s..s + len].copy_from_slice(&items[from..from + len]);
+                    from += len;
                 }
-                let mut count = 0usize;
-                for (k, i) in rows.clone().enumerate() {
-                    let s = start[i] as usize - base;
-                    len[k] = slots[k].0 - s as u32;
-                    count += len[k] as usize;
-                    data[s..s + len[k] as usize].sort_unstable_by_key(&key);
-                }
-                count
-            })
-            .sum();
-        self.live = filled;
+            });
     }
 
     /// Empties the store, keeping its memory, for `rows` rows to be pushed.
@@ -313,31 +265,23 @@ mod tests {
         );
     }
 
-    /// Rows filled from pairs (each pair in both its rows, some pairs left out) are the
-    /// symmetric rows, each increasing, on one thread or several.
+    /// Rows filled from parts (of any sizes, some empty, rows of any lengths) are the rows,
+    /// with room to edit, on one thread or several.
     #[test]
-    fn fill_pairs_makes_sorted_symmetric_rows() {
+    fn fill_rows_lays_the_parts_rows_out() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(11);
-        let n = 300;
-        let mut pairs: Vec<(u32, u32, bool)> = (0..2000)
-            .map(|_| {
-                let i = rng.gen_range(0..n);
-                (i, (i + rng.gen_range(1..n)) % n, rng.gen_bool(0.8))
-            })
+        let want: Vec<Vec<u32>> = (0..300)
+            .map(|_| (0..rng.gen_range(0..9)).map(|_| rng.gen()).collect())
             .collect();
-        pairs.sort_unstable_by_key(|&(i, j, _)| (i.min(j), i.max(j)));
-        pairs.dedup_by_key(|&mut (i, j, _)| (i.min(j), i.max(j)));
-        let mut want = vec![Vec::new(); n as usize];
-        for &(i, j, keep) in &pairs {
-            if keep {
-                want[i as usize].push(j);
-                want[j as usize].push(i);
-            }
+        let mut parts = Vec::new();
+        let mut at = 0;
+        while at < want.len() {
+            let take = rng.gen_range(0..40).min(want.len() - at);
+            let rows = &want[at..at + take];
+            parts.push((rows.iter().map(|r| r.len() as u32).collect(), rows.concat()));
+            at += take;
         }
-        want.iter_mut().for_each(|r| r.sort_unstable());
-        let lens: Vec<u32> = want.iter().map(|r| r.len() as u32).collect();
-        pairs.reverse();
-        let parts: Vec<Vec<(u32, u32, bool)>> = pairs.chunks(97).map(|c| c.to_vec()).collect();
+        parts.push((Vec::new(), Vec::new()));
         for threads in [1, 3] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -345,18 +289,15 @@ mod tests {
                 .expect("a pool");
             let mut rows = SlackRows::default();
             rows.push_row([5u32, 6]);
-            pool.install(|| {
-                rows.lay_out(&lens);
-                rows.fill_pairs(
-                    &parts,
-                    |&(i, j, keep)| keep.then_some([(i, j), (j, i)]),
-                    |&v| v,
-                )
-            });
+            pool.install(|| rows.fill_rows(&parts));
+            assert_eq!(rows.rows(), want.len());
             for (i, r) in want.iter().enumerate() {
                 assert_eq!(rows.row(i), &r[..], "row {i}, {threads} threads");
             }
-            assert_eq!(rows.entries(), lens.iter().sum::<u32>() as usize);
+            assert_eq!(rows.entries(), want.iter().map(Vec::len).sum::<usize>());
+            rows.insert(7, 0, 3);
+            assert_eq!(rows.row(7)[0], 3);
+            assert_eq!(rows.row(8), &want[8][..]);
         }
     }
 }
