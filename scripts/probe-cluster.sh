@@ -25,8 +25,8 @@
 #
 # TEST=list (`effects::vdw::tests::probe_cluster_list`) times a cluster-pair list whole on
 # 1 and 2 threads, medians of 7 rounds, over the S2 network at t = 0 or at the positions of
-# the checkpoint PERINET_PROBE_CHECKPOINT names (a `perinet run --out OUT` writes
-# OUT/checkpoint.bin at its end):
+# the checkpoint PERINET_PROBE_CHECKPOINT names (a `perinet run --out OUT` keeps
+# its last checkpoint in OUT/checkpoint.bin: the default run's at 80 ns):
 #   build     `Vdw::rebuild` (the engine's full build) against a build of the cluster
 #             list: clusters of up to 4 consecutive nodes of one fibre, cut where two are
 #             over 2 nm apart, their bounding boxes binned by centre, a cluster pair kept
