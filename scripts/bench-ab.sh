@@ -26,18 +26,11 @@ WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/bench-ab
 . scripts/engines.sh
 . scripts/load.sh
 build_engines "$REF" "$WORK"
-declare -A BIN=([ref]=$REF_BIN [new]=$NEW_BIN)
 
 rm -rf "$WORK"/runs && mkdir -p "$WORK"/runs
 echo "reference: $SHA; new: the working tree; ${SCENE:-the built-in S2}, $THREADS threads, $ROUNDS rounds"
-for ((k = 1; k <= ROUNDS; k++)); do
-  order=(ref new)
-  ((k % 2 == 0)) && order=(new ref)
-  for who in "${order[@]}"; do
-    # shellcheck disable=SC2086 # SCENE is one path or nothing
-    timed_run "$(printf 'round %d %-3s' "$k" "$who")" "${BIN[$who]}" "$WORK/runs/$who-$k" $SCENE
-  done
-done
+# shellcheck disable=SC2086 # SCENE is one path or nothing
+timed_rounds "$ROUNDS" "$WORK/runs" ref "$REF_BIN" new "$NEW_BIN" $SCENE
 
 same=0
 base=$WORK/runs/ref-1

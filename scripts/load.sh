@@ -8,6 +8,10 @@
 #                 # `BIN run ARGS --out OUT --quiet --threads $THREADS`, its stderr kept in
 #                 # OUT.stderr (printed if the run fails), then one line: LABEL, the load at
 #                 # the run's start, the share stolen over it, its wall time and its checks
+#   timed_rounds ROUNDS DIR A BIN_A B BIN_B [ARGS...]
+#                 # ROUNDS rounds of timed_run, A's engine then B's in odd rounds and the
+#                 # other way round in even ones (the machine's drift falls on both), each
+#                 # into DIR/NAME-K, labelled "round K NAME"
 #
 # /proc/stat's first line: user, nice, system, idle, iowait, irq, softirq, steal.
 cpu_times() { awk '/^cpu /{t=0; for (i = 2; i <= 9; i++) t += $i; print t, $9}' /proc/stat; }
@@ -34,4 +38,18 @@ timed_run() {
   python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))
 print("wall %.3f s, checks %s" % (s["wall_s"], "passed" if s["checks"]["valid"] else "FAILED"))' \
     "$out/summary.json"
+}
+timed_rounds() {
+  local rounds=$1 dir=$2 k who
+  local -A bin=([$3]=$4 [$5]=$6)
+  local -a names=("$3" "$5")
+  local width=$((${#3} > ${#5} ? ${#3} : ${#5}))
+  shift 6
+  for ((k = 1; k <= rounds; k++)); do
+    for who in "${names[@]}"; do
+      timed_run "$(printf 'round %d %-*s' "$k" "$width" "$who")" "${bin[$who]}" \
+        "$dir/$who-$k" "$@"
+    done
+    names=("${names[1]}" "${names[0]}")
+  done
 }

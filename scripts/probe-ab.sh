@@ -88,14 +88,8 @@ for t in threads:
         print(f"  {key:<12} {a:8.3f} {b:8.3f} {b / a:7.3f}   ({unit}; head {rounds_a}; probe {rounds_b})")
 PY
 
-for ((k = 1; k <= ROUNDS; k++)); do
-  order=(head probe)
-  ((k % 2 == 0)) && order=(probe head)
-  for who in "${order[@]}"; do
-    # shellcheck disable=SC2086 # SCENE is one path or nothing
-    timed_run "$(printf 'round %d %-5s' "$k" "$who")" "${BIN[$who]}" "$WORK/runs/$who-$k" $SCENE
-  done
-done
+# shellcheck disable=SC2086 # SCENE is one path or nothing
+timed_rounds "$ROUNDS" "$WORK/runs" head "${BIN[head]}" probe "${BIN[probe]}" $SCENE
 
 status=0
 python3 - "$WORK/runs" "$ROUNDS" <<'PY' || status=$?
