@@ -43,6 +43,7 @@ done
 ROUNDS=${ROUNDS:-3}
 THREADS=${THREADS:-2}
 . scripts/load.sh
+. scripts/probes/engine.sh
 WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-kernels
 mkdir -p "$WORK"
 rm -rf "$WORK/out" && mkdir -p "$WORK/out"
@@ -60,10 +61,10 @@ CHECKPOINT=$(realpath "$CHECKPOINT")
 engines=(head "$@")
 for who in "${engines[@]}"; do
   tree=$WORK/tree-$who
-  [ -d "$tree" ] && git worktree remove --force "$tree"
-  git worktree add --detach "$tree" HEAD >/dev/null
-  if [ "$who" != head ]; then
-    git -C "$tree" apply "$PWD/scripts/probes/$who.patch"
+  if [ "$who" = head ]; then
+    probe_worktree "$tree"
+  else
+    probe_worktree "$tree" "$who"
   fi
   cp scripts/probes/kernels.rs "$tree/tests/probe_kernels.rs"
   (cd "$tree" && CARGO_TARGET_DIR="$WORK/target-$who" cargo test --release -q \

@@ -31,12 +31,12 @@ if ! grep -q '^\[effects\.vdw\]' "$SCENE"; then
   exit 2
 fi
 . scripts/load.sh
+. scripts/probes/engine.sh
 WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-order
 mkdir -p "$WORK"
 sed '/^\[effects\.vdw\]/a bonded_pairs = "include"' "$SCENE" >"$WORK/scene.toml"
 tree=$WORK/tree
-[ -d "$tree" ] && git worktree remove --force "$tree"
-git worktree add --detach "$tree" HEAD >/dev/null
+probe_worktree "$tree"
 cp scripts/probes/order.rs "$tree/tests/probe_order.rs"
 (cd "$tree" && CARGO_TARGET_DIR="$WORK/target" cargo test --release -q --test probe_order \
   --no-run 2>/dev/null)

@@ -7,14 +7,22 @@
 #   probe_engine NAME   # probe_tree NAME, built into WORK/target (PROBE: its perinet);
 #                       # HEAD's engine built into target/ as usual
 #   probe_done          # removes the worktree
+#   probe_worktree DIR [NAME]
+#                       # HEAD in the worktree DIR (a previous one removed first), with
+#                       # scripts/probes/NAME.patch applied when NAME is given
+probe_worktree() {
+  if [ -d "$1" ]; then
+    git worktree remove --force "$1"
+  fi
+  git worktree add --detach "$1" HEAD >/dev/null
+  if [ $# -gt 1 ]; then
+    git -C "$1" apply "$PWD/scripts/probes/$2.patch"
+  fi
+}
 probe_tree() {
   WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-$1
   mkdir -p "$WORK"
-  if [ -d "$WORK/tree" ]; then
-    git worktree remove --force "$WORK/tree"
-  fi
-  git worktree add --detach "$WORK/tree" HEAD >/dev/null
-  git -C "$WORK/tree" apply "$PWD/scripts/probes/$1.patch"
+  probe_worktree "$WORK/tree" "$1"
 }
 probe_engine() {
   probe_tree "$1"

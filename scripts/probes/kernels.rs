@@ -44,10 +44,7 @@ fn probe_kernels() {
         f.fill(Vector3::zeros());
         v.add_forces(&x, &ctx, &mut f);
         if let Ok(out) = std::env::var("PERINET_PROBE_FORCES") {
-            let bytes: Vec<u8> = f
-                .iter()
-                .flat_map(|p| p.iter().flat_map(|c| c.to_le_bytes()).collect::<Vec<u8>>())
-                .collect();
+            let bytes: Vec<u8> = f.iter().flatten().flat_map(|c| c.to_le_bytes()).collect();
             std::fs::write(out, bytes).expect("the forces written");
         }
         println!(
