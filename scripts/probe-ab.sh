@@ -18,8 +18,6 @@
 #            every node more than PERINET_PROBE_BULK_SEARCH (default 0.25) of the skin from
 #            its reference are searched again and every row is written again in one
 #            parallel pass (0.5: the movers' rows only); it prints each pass to stderr
-#   planes   the cut forces across both planes, where both are measured every step, on the
-#            two sides of a rayon::join (each its own serial sum: the same bits)
 # (scripts/probe-kernels.sh times the vdW kernel's patches after the tear.)
 #
 # First KERNEL_ROUNDS (default 3) rounds of `perinet bench SCENE` on 1 thread and on THREADS

@@ -523,27 +523,8 @@ impl Vdw {
                     let mut k = clusters.rows_within(x, a, r2, &mut plain.1[p0..], &mut plain.0);
                     let first = plain.0.len() - nodes.len();
                     if nodes.clone().any(|i| xl.off[i] != xl.off[i + 1]) {
-                        // Crosslinked nodes: the rule decides their pairs.
-                        let (mut from, mut w) = (p0, p0);
-                        for (e, i) in nodes.enumerate() {
-                            let len = plain.0[first + e] as usize;
-                            let (w0, t0) = (w, tagged.1.len());
-                            for r in from..from + len {
-                                let j = plain.1[r];
-                                match keep(xl, rule, tags, i, j) {
-                                    Some(UNTAGGED) => {
-                                        plain.1[w] = j;
-                                        w += 1;
-                                    }
-                                    Some(t) => tagged.1.push((j, t)),
-                                    None => {}
-                                }
-                            }
-                            from += len;
-                            plain.0[first + e] = (w - w0) as u32;
-                            tagged.0.push((tagged.1.len() - t0) as u32);
-                        }
-                        k = w - p0;
+                        let rows = (&mut plain.0[first..], &mut plain.1[p0..p0 + k]);
+                        k = apply_rule(xl, (rule, tags), nodes, rows, &mut tagged);
                     } else {
                         tagged.0.extend(std::iter::repeat_n(0, nodes.len()));
                     }
@@ -1372,6 +1353,38 @@ fn keep(xl: &Crosslinked, rule: BondedPairs, tags: bool, i: usize, j: u32) -> Op
             tags.then_some(b)
         }
     }
+}
+
+/// The scene's rule for crosslinked pairs applied to the rows of `nodes` just searched: their
+/// lengths `lens` and entries one after another. The kept untagged entries are moved up in
+/// place (the lengths rewritten), the tagged ones appended to `tagged` (lengths, entries)
+/// with each row's length; returns how many untagged entries remain.
+fn apply_rule(
+    xl: &Crosslinked,
+    (rule, tags): (BondedPairs, bool),
+    nodes: std::ops::Range<usize>,
+    (lens, entries): (&mut [u32], &mut [u32]),
+    tagged: &mut (Vec<u32>, Vec<(u32, u32)>),
+) -> usize {
+    let (mut from, mut w) = (0, 0);
+    for (len, i) in lens.iter_mut().zip(nodes) {
+        let (w0, t0) = (w, tagged.1.len());
+        for r in from..from + *len as usize {
+            let j = entries[r];
+            match keep(xl, rule, tags, i, j) {
+                Some(UNTAGGED) => {
+                    entries[w] = j;
+                    w += 1;
+                }
+                Some(t) => tagged.1.push((j, t)),
+                None => {}
+            }
+        }
+        from += *len as usize;
+        *len = (w - w0) as u32;
+        tagged.0.push((tagged.1.len() - t0) as u32);
+    }
+    w
 }
 
 fn wide(v: &[u32]) -> Vec<u64> {

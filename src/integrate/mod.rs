@@ -749,12 +749,20 @@ impl Simulation {
     }
 
     /// The cut forces across `planes` (x = 0, y = 0) at the current state, without touching
-    /// the integrals.
+    /// the integrals. With both planes, each effect's two forces are found on the two sides
+    /// of a `rayon::join`: each is still its own sum in its own fixed order, so the bits do
+    /// not depend on the threads (biaxial loading measures both at every step).
     fn measure_cut(&mut self, planes: [bool; 2]) {
         let ctx = self.model.ctx();
+        let x = &self.state.x;
         for (part, e) in self.cut.parts.iter_mut().zip(&self.model.effects) {
+            if planes == [true; 2] {
+                (part[0], part[1]) =
+                    rayon::join(|| e.cut_force(x, &ctx, 0), || e.cut_force(x, &ctx, 1));
+                continue;
+            }
             for (plane, _) in planes.iter().enumerate().filter(|(_, &on)| on) {
-                part[plane] = e.cut_force(&self.state.x, &ctx, plane);
+                part[plane] = e.cut_force(x, &ctx, plane);
             }
         }
     }
