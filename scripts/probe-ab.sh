@@ -18,6 +18,10 @@
 #            every node more than PERINET_PROBE_BULK_SEARCH (default 0.25) of the skin from
 #            its reference are searched again and every row is written again in one
 #            parallel pass (0.5: the movers' rows only); it prints each pass to stderr
+#   cutsum   the vdW cut force summed in fixed chunks of 256 pairs, the chunks' sums then
+#            added in order (in parallel, the same bits for any number of threads, but not
+#            the one serial sum's: its history.csv differs in the force columns, so the
+#            script exits 1; scripts/agreement.sh in its tree measures by how much)
 # (scripts/probe-kernels.sh times the vdW kernel's patches after the tear.)
 #
 # First KERNEL_ROUNDS (default 3) rounds of `perinet bench SCENE` on 1 thread and on THREADS
