@@ -1201,7 +1201,12 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
             .iter()
             .filter(|p| p.passed())
             .filter(|p| p.peak_error <= RECOMMEND_WITHIN && p.work_error <= RECOMMEND_WITHIN)
-            .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
+            .collect::<Vec<_>>();
+        let ok = cheapest(
+            &ok,
+            |p| p.value == k.default,
+            |p| p.peak_error.max(p.work_error),
+        );
         recommend.push(match ok {
             Some(p) => format!(
                 "- **{}**: {:.4} ({:.2}× the default's time)",
@@ -1252,8 +1257,12 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
         s,
         "\n## Recommended settings\n\nThe cheapest setting of each knob whose run passes its \
          checks within {} of its reference on both peak force and work (a rule, not a choice \
-         by hand):\n",
-        pct(RECOMMEND_WITHIN)
+         by hand). A setting counts as cheaper than another only when each of its {} runs took \
+         less time than each of the other's, so that the noise of short runs on a shared \
+         machine does not decide; of the settings that no other is cheaper than, the default \
+         when it is one, else the most accurate (the larger of its two errors):\n",
+        pct(RECOMMEND_WITHIN),
+        data.repeats
     );
     for r in recommend {
         let _ = writeln!(s, "{r}");
@@ -1297,6 +1306,45 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
         )
     );
     (s, finding)
+}
+
+/// Of the settings that qualify, the one to recommend: a setting is cheaper than another
+/// only when every run of it took less time than every run of the other (their ranges do not
+/// overlap), so that timing noise does not decide. Of the settings that no other is cheaper
+/// than, the default when it is one, else the one with the least `error`, then the least
+/// median time. None when nothing qualifies.
+fn cheapest<'a>(
+    ok: &[&'a Point],
+    is_default: impl Fn(&Point) -> bool,
+    error: impl Fn(&Point) -> f64,
+) -> Option<&'a Point> {
+    let range = |p: &Point| {
+        let w = p.walls_s.iter().copied();
+        if p.walls_s.is_empty() {
+            (p.wall_s, p.wall_s)
+        } else {
+            (
+                w.clone().fold(f64::INFINITY, f64::min),
+                w.fold(f64::NEG_INFINITY, f64::max),
+            )
+        }
+    };
+    let undominated: Vec<&Point> = ok
+        .iter()
+        .copied()
+        .filter(|p| !ok.iter().any(|q| range(q).1 < range(p).0))
+        .collect();
+    undominated
+        .iter()
+        .copied()
+        .find(|p| is_default(p))
+        .or_else(|| {
+            undominated.iter().copied().min_by(|a, b| {
+                error(a)
+                    .total_cmp(&error(b))
+                    .then(a.wall_s.total_cmp(&b.wall_s))
+            })
+        })
 }
 
 /// A sentence under a table naming the runs that failed their checks, when any did.
@@ -1389,7 +1437,17 @@ fn spectral_section(s: &mut String, sp: &SpectralSweep) -> String {
         .filter(|q| {
             q.converged_peak_error <= RECOMMEND_WITHIN && q.converged_work_error <= RECOMMEND_WITHIN
         })
-        .min_by(|a, b| a.point.wall_s.total_cmp(&b.point.wall_s));
+        .collect::<Vec<_>>();
+    // The Silling–Askari default is not among the points: no default to stay with.
+    let points: Vec<&Point> = ok.iter().map(|q| &q.point).collect();
+    let error = |p: &Point| {
+        let q = ok.iter().find(|q| std::ptr::eq(&q.point, p));
+        q.map_or(f64::INFINITY, |q| {
+            q.converged_peak_error.max(q.converged_work_error)
+        })
+    };
+    let ok = cheapest(&points, |_| false, error)
+        .and_then(|p| ok.iter().find(|q| std::ptr::eq(&q.point, p)));
     let _ = writeln!(
         s,
         "The Silling–Askari default is itself off the converged values by {:.2e} (peak) and \
@@ -1464,5 +1522,46 @@ mod tests {
         );
         // Not monotone: no extrapolation.
         assert!(richardson(h, [1.0, 1.2, 1.1]).is_none());
+    }
+
+    /// A setting with a lower median but runs that overlap another's is not cheaper: the
+    /// default stays, else the more accurate; one whose every run is faster is cheaper.
+    #[test]
+    fn cheapest_needs_every_run_faster() {
+        let point = |value: f64, walls: [f64; 3], error: f64| Point {
+            value,
+            nodes: 10,
+            steps: 10,
+            peak_force_pN: 1.0,
+            work_zJ: 1.0,
+            wall_s: median(&walls),
+            walls_s: walls.to_vec(),
+            peak_error: error,
+            work_error: 0.5 * error,
+            dt_ns: (1.0, 1.0),
+            checks: None,
+        };
+        let slow_default = point(1.0, [1.00, 1.05, 1.10], 0.010);
+        let overlapping = point(2.0, [0.90, 0.95, 1.02], 0.015);
+        let accurate = point(3.0, [0.97, 0.99, 1.04], 0.005);
+        let faster = point(4.0, [0.60, 0.62, 0.99], 0.019);
+        let default = |p: &Point| p.value == 1.0;
+        let error = |p: &Point| p.peak_error.max(p.work_error);
+        let pick =
+            |ps: &[&Point], d: &dyn Fn(&Point) -> bool| cheapest(ps, d, error).map(|p| p.value);
+        // Overlapping ranges: the default, whatever the medians say.
+        assert_eq!(pick(&[&slow_default, &overlapping], &default), Some(1.0));
+        // No default among them: the more accurate of the two that tie.
+        let none = |_: &Point| false;
+        assert_eq!(pick(&[&overlapping, &accurate], &none), Some(3.0));
+        // Every run of `faster` below every run of the default: the default is not kept.
+        assert_eq!(pick(&[&slow_default, &faster], &default), Some(4.0));
+        // `faster` is not below `accurate`'s fastest run (0.99 > 0.97): both stay in, and
+        // the more accurate wins; the default, slower than `faster` throughout, is out.
+        assert_eq!(
+            pick(&[&slow_default, &accurate, &faster], &default),
+            Some(3.0)
+        );
+        assert_eq!(pick(&[], &default), None);
     }
 }
