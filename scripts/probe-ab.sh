@@ -22,6 +22,9 @@
 #            added in order (in parallel, the same bits for any number of threads, but not
 #            the one serial sum's: its history.csv differs in the force columns, so the
 #            script exits 1; scripts/agreement.sh in its tree measures by how much)
+#   planebuf the vdW cut force's buffer of pair forces one per plane, so that both planes,
+#            run side by side, find their pair forces in parallel (now the one that finds
+#            the single buffer taken sums serially); the same bits
 # (scripts/probe-kernels.sh times the vdW kernel's patches after the tear.)
 #
 # First KERNEL_ROUNDS (default 3) rounds of `perinet bench SCENE` on 1 thread and on THREADS
