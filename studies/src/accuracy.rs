@@ -238,15 +238,23 @@ impl Point {
         self.checks.as_ref().is_some_and(|c| !c.valid)
     }
 
+    /// The fastest and the slowest of the runs' wall times (the median for a point that
+    /// kept none).
+    fn wall_range(&self) -> (f64, f64) {
+        if self.walls_s.is_empty() {
+            return (self.wall_s, self.wall_s);
+        }
+        let w = self.walls_s.iter().copied();
+        (
+            w.clone().fold(f64::INFINITY, f64::min),
+            w.fold(f64::NEG_INFINITY, f64::max),
+        )
+    }
+
     /// The median wall time with the range of the runs, e.g. "0.56 (0.55–0.58)".
     fn wall_cell(&self) -> String {
-        let w = self.walls_s.iter().copied();
-        format!(
-            "{:.2} ({:.2}–{:.2})",
-            self.wall_s,
-            w.clone().fold(f64::INFINITY, f64::min),
-            w.fold(f64::NEG_INFINITY, f64::max)
-        )
+        let (fastest, slowest) = self.wall_range();
+        format!("{:.2} ({fastest:.2}–{slowest:.2})", self.wall_s)
     }
 }
 
@@ -1204,6 +1212,7 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
             .collect::<Vec<_>>();
         let ok = cheapest(
             &ok,
+            |p| p,
             |p| p.value == k.default,
             |p| p.peak_error.max(p.work_error),
         );
@@ -1308,28 +1317,19 @@ pub fn page(data: &AccuracyData, figure: Option<(&str, &[String])>) -> (String, 
     (s, finding)
 }
 
-/// Of the settings that qualify, the one to recommend: a setting is cheaper than another
-/// only when every run of it took less time than every run of the other (their ranges do not
-/// overlap), so that timing noise does not decide. Of the settings that no other is cheaper
-/// than, the default when it is one, else the one with the least `error`, then the least
-/// median time. None when nothing qualifies.
-fn cheapest<'a>(
-    ok: &[&'a Point],
+/// Of the settings that qualify (each with its measured `point`), the one to recommend: a
+/// setting is cheaper than another only when every run of it took less time than every run
+/// of the other (their ranges do not overlap), so that timing noise does not decide. Of the
+/// settings that no other is cheaper than, the default when it is one, else the one with the
+/// least `error`, then the least median time. None when nothing qualifies.
+fn cheapest<'a, T>(
+    ok: &[&'a T],
+    point: impl Fn(&T) -> &Point,
     is_default: impl Fn(&Point) -> bool,
-    error: impl Fn(&Point) -> f64,
-) -> Option<&'a Point> {
-    let range = |p: &Point| {
-        let w = p.walls_s.iter().copied();
-        if p.walls_s.is_empty() {
-            (p.wall_s, p.wall_s)
-        } else {
-            (
-                w.clone().fold(f64::INFINITY, f64::min),
-                w.fold(f64::NEG_INFINITY, f64::max),
-            )
-        }
-    };
-    let undominated: Vec<&Point> = ok
+    error: impl Fn(&T) -> f64,
+) -> Option<&'a T> {
+    let range = |s: &T| point(s).wall_range();
+    let undominated: Vec<&T> = ok
         .iter()
         .copied()
         .filter(|p| !ok.iter().any(|q| range(q).1 < range(p).0))
@@ -1337,12 +1337,12 @@ fn cheapest<'a>(
     undominated
         .iter()
         .copied()
-        .find(|p| is_default(p))
+        .find(|p| is_default(point(p)))
         .or_else(|| {
             undominated.iter().copied().min_by(|a, b| {
                 error(a)
                     .total_cmp(&error(b))
-                    .then(a.wall_s.total_cmp(&b.wall_s))
+                    .then(point(a).wall_s.total_cmp(&point(b).wall_s))
             })
         })
 }
@@ -1439,15 +1439,12 @@ fn spectral_section(s: &mut String, sp: &SpectralSweep) -> String {
         })
         .collect::<Vec<_>>();
     // The Silling–Askari default is not among the points: no default to stay with.
-    let points: Vec<&Point> = ok.iter().map(|q| &q.point).collect();
-    let error = |p: &Point| {
-        let q = ok.iter().find(|q| std::ptr::eq(&q.point, p));
-        q.map_or(f64::INFINITY, |q| {
-            q.converged_peak_error.max(q.converged_work_error)
-        })
-    };
-    let ok = cheapest(&points, |_| false, error)
-        .and_then(|p| ok.iter().find(|q| std::ptr::eq(&q.point, p)));
+    let ok = cheapest(
+        &ok,
+        |q| &q.point,
+        |_| false,
+        |q| q.converged_peak_error.max(q.converged_work_error),
+    );
     let _ = writeln!(
         s,
         "The Silling–Askari default is itself off the converged values by {:.2e} (peak) and \
@@ -1547,8 +1544,9 @@ mod tests {
         let faster = point(4.0, [0.60, 0.62, 0.99], 0.019);
         let default = |p: &Point| p.value == 1.0;
         let error = |p: &Point| p.peak_error.max(p.work_error);
-        let pick =
-            |ps: &[&Point], d: &dyn Fn(&Point) -> bool| cheapest(ps, d, error).map(|p| p.value);
+        let pick = |ps: &[&Point], d: &dyn Fn(&Point) -> bool| {
+            cheapest(ps, |p| p, d, error).map(|p| p.value)
+        };
         // Overlapping ranges: the default, whatever the medians say.
         assert_eq!(pick(&[&slow_default, &overlapping], &default), Some(1.0));
         // No default among them: the more accurate of the two that tie.
