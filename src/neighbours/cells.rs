@@ -159,56 +159,81 @@ impl CellList {
         [0, 1, 2].map(|k| (((p[k] - self.lo[k]) * self.inv).max(0.0) as u64).min(MAX_COORD))
     }
 
-    /// Sorts the nodes by cell key and indexes the occupied cells and rows.
+    /// Sorts the nodes by cell key (increasing node index within a cell) and indexes the
+    /// occupied cells and rows. A box of few cells against the nodes (the common case) is
+    /// sorted by counting the nodes per cell, in one pass over them, with no comparisons:
+    /// the same order a sort by (key, index) gives, and the count is the dense table itself.
     fn sort(&mut self, x: &[Vector3<f64>], label: &[u32]) {
-        let mut keyed: Vec<(u64, u32)> = x
+        let node_keys: Vec<u64> = x
             .par_iter()
             .with_min_len(4096)
-            .enumerate()
-            .map(|(i, p)| (key(self.coords(p)), i as u32))
+            .map(|p| key(self.coords(p)))
             .collect();
-        keyed.par_sort_unstable();
-        self.order = keyed.iter().map(|e| e.1).collect();
-        self.pos = self.order.par_iter().map(|&i| x[i as usize]).collect();
-        self.label = self.order.par_iter().map(|&i| label[i as usize]).collect();
-        let (mut keys, mut start) = (Vec::new(), Vec::new());
-        for (i, &(k, _)) in keyed.iter().enumerate() {
-            if keys.last() != Some(&k) {
-                keys.push(k);
-                start.push(i as u32);
-            }
-        }
-        start.push(keyed.len() as u32);
-        let mut top = [0u64; 3];
-        for &k in &keys {
-            let c = [k & MAX_COORD, (k >> BITS) & MAX_COORD, k >> (2 * BITS)];
-            for a in 0..3 {
-                top[a] = top[a].max(c[a]);
-            }
-        }
+        let top = node_keys
+            .par_iter()
+            .with_min_len(4096)
+            .fold(
+                || [0u64; 3],
+                |t, &k| {
+                    let c = [k & MAX_COORD, (k >> BITS) & MAX_COORD, k >> (2 * BITS)];
+                    [0, 1, 2].map(|a| t[a].max(c[a]))
+                },
+            )
+            .reduce(|| [0u64; 3], |a, b| [0, 1, 2].map(|k| a[k].max(b[k])));
         let (nx, ny, nz) = (top[0] + 1, top[1] + 1, top[2] + 1);
         let dense = nx
             .checked_mul(ny)
             .and_then(|r| r.checked_mul(nz))
             .filter(|&c| c <= DENSE_CELLS_PER_NODE * x.len() as u64 + 4096);
-        self.runs = match dense {
+        let cell = |k: u64| {
+            (((k >> (2 * BITS)) * ny + ((k >> BITS) & MAX_COORD)) * nx + (k & MAX_COORD)) as usize
+        };
+        let mut first = Vec::new();
+        self.order = match dense {
             Some(cells) => {
-                // Node runs of consecutive cells: cell c's nodes start where the first
-                // occupied cell at or after c starts.
-                let mut first = vec![0u32; cells as usize + 1];
-                let mut c = 0usize;
-                for (&k, &st) in keys.iter().zip(&start) {
-                    let d = (((k >> (2 * BITS)) * ny + ((k >> BITS) & MAX_COORD)) * nx
-                        + (k & MAX_COORD)) as usize;
-                    while c <= d {
-                        first[c] = st;
-                        c += 1;
-                    }
+                // first[c + 1]: the nodes of cell c; summed, the start of each cell; each
+                // node put at its cell's next place in increasing index, which leaves
+                // first[c] at the start of cell c + 1 (shifted back after).
+                first = vec![0u32; cells as usize + 1];
+                for &k in &node_keys {
+                    first[cell(k) + 1] += 1;
                 }
-                let end = keyed.len() as u32;
-                first[c..].fill(end);
-                Runs::Dense { nx, ny, first }
+                for c in 0..cells as usize {
+                    first[c + 1] += first[c];
+                }
+                let mut order = vec![0u32; x.len()];
+                for (i, &k) in node_keys.iter().enumerate() {
+                    let at = &mut first[cell(k)];
+                    order[*at as usize] = i as u32;
+                    *at += 1;
+                }
+                first.copy_within(0..cells as usize, 1);
+                first[0] = 0;
+                order
             }
+            None => {
+                let mut keyed: Vec<(u64, u32)> = node_keys
+                    .par_iter()
+                    .enumerate()
+                    .map(|(i, &k)| (k, i as u32))
+                    .collect();
+                keyed.par_sort_unstable();
+                keyed.iter().map(|e| e.1).collect()
+            }
+        };
+        self.pos = self.order.par_iter().map(|&i| x[i as usize]).collect();
+        self.label = self.order.par_iter().map(|&i| label[i as usize]).collect();
+        let (mut keys, mut start) = (Vec::new(), Vec::new());
+        for (a, &i) in self.order.iter().enumerate() {
+            let k = node_keys[i as usize];
+            if keys.last() != Some(&k) {
+                keys.push(k);
+                start.push(a as u32);
+            }
+        }
+        start.push(x.len() as u32);
+        self.runs = match dense {
+            Some(_) => Runs::Dense { nx, ny, first },
             None => Runs::Sparse(row_index(&keys, ny, nz, x.len())),
         };
         self.top = top;
@@ -454,6 +479,61 @@ mod tests {
                     super::super::pairs_within_brute(&pts, r),
                     "thick {thick}, far {far}, split {split}"
                 );
+            }
+        }
+    }
+
+    /// The nodes come out sorted by (cell key, index), counted into the dense table or, in a
+    /// box made sparse by a point far away, sorted; the cells' starts and the dense table
+    /// agree with that order.
+    #[test]
+    fn nodes_sorted_by_cell_then_index() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        for far in [false, true] {
+            let mut pts: Vec<Vector3<f64>> = (0..1500)
+                .map(|_| {
+                    Vector3::new(
+                        rng.gen_range(-20.0..20.0),
+                        rng.gen_range(-20.0..20.0),
+                        rng.gen_range(0.0..3.0),
+                    )
+                })
+                .collect();
+            if far {
+                pts.push(Vector3::new(1e6, -3e5, 7e4));
+            }
+            let label = vec![0u32; pts.len()];
+            let list = CellList::new(&pts, &label, 3.5, SPLIT);
+            let mut want: Vec<(u64, u32)> = pts
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (key(list.coords(p)), i as u32))
+                .collect();
+            want.sort_unstable();
+            let order: Vec<u32> = want.iter().map(|e| e.1).collect();
+            assert_eq!(list.order, order, "far {far}");
+            let pos: Vec<Vector3<f64>> = order.iter().map(|&i| pts[i as usize]).collect();
+            assert_eq!(list.pos, pos);
+            let mut keys: Vec<u64> = want.iter().map(|e| e.0).collect();
+            keys.dedup();
+            assert_eq!(list.keys, keys);
+            for (c, &k) in list.keys.iter().enumerate() {
+                let s = list.start[c] as usize;
+                assert!(want[s].0 == k && (s == 0 || want[s - 1].0 != k));
+            }
+            assert_eq!(*list.start.last().unwrap() as usize, pts.len());
+            match &list.runs {
+                Runs::Dense { nx, ny, first } => {
+                    assert!(!far, "a point far away makes the box sparse");
+                    for (c, &k) in list.keys.iter().enumerate() {
+                        let d = (((k >> (2 * BITS)) * ny + ((k >> BITS) & MAX_COORD)) * nx
+                            + (k & MAX_COORD)) as usize;
+                        assert_eq!(first[d], list.start[c]);
+                        assert_eq!(first[d + 1], list.start[c + 1]);
+                    }
+                    assert_eq!(*first.last().unwrap() as usize, pts.len());
+                }
+                Runs::Sparse(_) => assert!(far, "few cells against the nodes: dense"),
             }
         }
     }
