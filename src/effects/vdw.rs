@@ -413,47 +413,58 @@ impl Vdw {
         }
         let half2 = (0.5 * self.skin).powi(2);
         let skin2 = self.skin * self.skin;
-        // (largest squared move since binning among the nodes within the skin of where they
-        // were binned, the nodes beyond it, the movers)
-        type Found = (f64, Vec<u32>, Vec<u32>);
-        let (far2, strays, movers): Found = x
+        // The movers first: a step with none, or with enough for a full build, needs nothing
+        // else.
+        let movers: Vec<u32> = x
             .par_chunks(4096)
             .enumerate()
             .map(|(c, a)| {
                 let base = c * 4096;
-                let (mut far2, mut strays, mut movers) = (0.0f64, Vec::new(), Vec::new());
-                for (k, p) in a.iter().enumerate() {
-                    let i = base + k;
-                    let moved2 = (p - self.x_build[i]).norm_squared();
+                let refs = &self.x_ref[base..base + a.len()];
+                (a.iter().zip(refs).enumerate())
+                    .filter(|(_, (p, r))| (*p - *r).norm_squared() > half2)
+                    .map(|(k, _)| (base + k) as u32)
+                    .collect::<Vec<u32>>()
+            })
+            .reduce(Vec::new, |mut ma, mb| {
+                ma.extend(mb);
+                ma
+            });
+        if movers.is_empty() {
+            return Upkeep::Fresh;
+        }
+        if movers.len() > x.len() / MOVERS_PER_BUILD + 16 {
+            return Upkeep::Full;
+        }
+        // (largest squared move since binning among the nodes within the skin of where they
+        // were binned, the nodes beyond it)
+        let (far2, strays): (f64, Vec<u32>) = x
+            .par_chunks(4096)
+            .enumerate()
+            .map(|(c, a)| {
+                let base = c * 4096;
+                let (mut far2, mut strays) = (0.0f64, Vec::new());
+                for (k, (p, b)) in a.iter().zip(&self.x_build[base..]).enumerate() {
+                    let moved2 = (p - b).norm_squared();
                     if moved2 > skin2 {
-                        strays.push(i as u32);
+                        strays.push((base + k) as u32);
                     } else {
                         far2 = far2.max(moved2);
                     }
-                    if (p - self.x_ref[i]).norm_squared() > half2 {
-                        movers.push(i as u32);
-                    }
                 }
-                (far2, strays, movers)
+                (far2, strays)
             })
             .reduce(
-                || (0.0, Vec::new(), Vec::new()),
-                |(fa, mut sa, mut ma), (fb, sb, mb)| {
+                || (0.0, Vec::new()),
+                |(fa, mut sa), (fb, sb)| {
                     sa.extend(sb);
-                    ma.extend(mb);
-                    (fa.max(fb), sa, ma)
+                    (fa.max(fb), sa)
                 },
             );
-        if movers.is_empty() {
-            Upkeep::Fresh
-        } else if movers.len() > x.len() / MOVERS_PER_BUILD + 16 {
-            Upkeep::Full
-        } else {
-            Upkeep::Rows {
-                movers,
-                far: far2.sqrt(),
-                strays,
-            }
+        Upkeep::Rows {
+            movers,
+            far: far2.sqrt(),
+            strays,
         }
     }
 
@@ -506,12 +517,17 @@ impl Vdw {
         let r2 = reach * reach;
         // Each node's row from the nodes of its cluster's partners, whole and increasing: in
         // parallel over runs of clusters, the runs' rows then laid out one after another.
-        type Part = ((Vec<u32>, Vec<u32>), (Vec<u32>, Vec<(u32, u32)>));
+        // The pairs across the cut planes are read off each run's rows there too, while they
+        // are at hand, in the order [`Self::find_cross`] gives.
+        type Rows = ((Vec<u32>, Vec<u32>), (Vec<u32>, Vec<(u32, u32)>));
+        type Part = (Rows, [Vec<(u32, u32, u32)>; 2]);
+        let side = &self.side;
         let parts: Vec<Part> = clusters
             .runs(ROWS_PER_TASK)
             .into_par_iter()
             .map(|run| {
-                let (mut plain, mut tagged): Part = Default::default();
+                let (mut plain, mut tagged): Rows = Default::default();
+                let first_node = clusters.nodes(run.start).start;
                 // Room for every candidate of the run's nodes at once.
                 let most = run
                     .clone()
@@ -523,8 +539,8 @@ impl Vdw {
                     let mut k = clusters.rows_within(x, a, r2, &mut plain.1[p0..], &mut plain.0);
                     let first = plain.0.len() - nodes.len();
                     if nodes.clone().any(|i| xl.off[i] != xl.off[i + 1]) {
-                        let rows = (&mut plain.0[first..], &mut plain.1[p0..p0 + k]);
-                        k = apply_rule(xl, (rule, tags), nodes, rows, &mut tagged);
+                        let (lens, entries) = (&mut plain.0[first..], &mut plain.1[p0..p0 + k]);
+                        k = apply_rule(xl, rule, tags, nodes, lens, entries, &mut tagged);
                     } else {
                         tagged.0.extend(std::iter::repeat_n(0, nodes.len()));
                     }
@@ -533,11 +549,20 @@ impl Vdw {
                 // Only the entries kept while the other runs are searched.
                 plain.1.truncate(p0);
                 plain.1.shrink_to_fit();
-                (plain, tagged)
+                let cross = cross_of_rows(side, first_node, &plain, &tagged);
+                ((plain, tagged), cross)
             })
             .collect();
         drop(clusters);
-        let (plain, tagged): (Vec<_>, Vec<_>) = parts.into_iter().unzip();
+        let (rows, cross): (Vec<_>, Vec<_>) = parts.into_iter().unzip();
+        self.cross = [0, 1].map(|plane| {
+            cross
+                .iter()
+                .flat_map(|c| c[plane].iter().copied())
+                .collect()
+        });
+        drop(cross);
+        let (plain, tagged): (Vec<_>, Vec<_>) = rows.into_iter().unzip();
         self.plain.fill_rows(&plain);
         self.tagged.fill_rows(&tagged);
         drop((plain, tagged));
@@ -549,7 +574,6 @@ impl Vdw {
         self.x_build.extend_from_slice(x);
         self.x_ref.clear();
         self.x_ref.extend_from_slice(x);
-        self.find_cross();
         self.rebuilds += 1;
     }
 
@@ -769,9 +793,7 @@ impl Vdw {
 
     /// Node i's pairs across cut plane `plane` (i on its negative side), in its row's order.
     fn cross_of(&self, i: usize, plane: usize) -> impl Iterator<Item = (u32, u32, u32)> + '_ {
-        self.row(i)
-            .filter(move |&(j, _)| !self.side[j][plane])
-            .map(move |(j, tag)| (i as u32, j as u32, tag))
+        cross_in(&self.side, i, plane, self.row(i))
     }
 
     /// The pairs across the cut planes after the rows of `changed` (increasing) were
@@ -1361,9 +1383,11 @@ fn keep(xl: &Crosslinked, rule: BondedPairs, tags: bool, i: usize, j: u32) -> Op
 /// with each row's length; returns how many untagged entries remain.
 fn apply_rule(
     xl: &Crosslinked,
-    (rule, tags): (BondedPairs, bool),
+    rule: BondedPairs,
+    tags: bool,
     nodes: std::ops::Range<usize>,
-    (lens, entries): (&mut [u32], &mut [u32]),
+    lens: &mut [u32],
+    entries: &mut [u32],
     tagged: &mut (Vec<u32>, Vec<(u32, u32)>),
 ) -> usize {
     let (mut from, mut w) = (0, 0);
@@ -1385,6 +1409,44 @@ fn apply_rule(
         tagged.0.push((tagged.1.len() - t0) as u32);
     }
     w
+}
+
+/// Of node i's row (partner, tag), the pairs (i, j, tag) across cut plane `plane` (i on its
+/// negative side by `side`), in the row's order.
+fn cross_in<'a>(
+    side: &'a [[bool; 2]],
+    i: usize,
+    plane: usize,
+    row: impl Iterator<Item = (usize, u32)> + 'a,
+) -> impl Iterator<Item = (u32, u32, u32)> + 'a {
+    row.filter(move |&(j, _)| !side[j][plane])
+        .map(move |(j, tag)| (i as u32, j as u32, tag))
+}
+
+/// The pairs across each cut plane of a run of rows from node `first` on (each part's
+/// lengths, then its entries one row after another), node by node, as [`Vdw::find_cross`]
+/// reads them off the list.
+fn cross_of_rows(
+    side: &[[bool; 2]],
+    first: usize,
+    (plain_lens, plain): &(Vec<u32>, Vec<u32>),
+    (tagged_lens, tagged): &(Vec<u32>, Vec<(u32, u32)>),
+) -> [Vec<(u32, u32, u32)>; 2] {
+    let mut cross = [Vec::new(), Vec::new()];
+    let (mut p, mut t) = (0, 0);
+    for (k, (&lp, &lt)) in plain_lens.iter().zip(tagged_lens).enumerate() {
+        let i = first + k;
+        let (pe, te) = (p + lp as usize, t + lt as usize);
+        let row = plain[p..pe].iter().map(|&j| (j as usize, UNTAGGED));
+        let row = row.chain(tagged[t..te].iter().map(|&(j, tag)| (j as usize, tag)));
+        for (plane, c) in cross.iter_mut().enumerate() {
+            if side[i][plane] {
+                c.extend(cross_in(side, i, plane, row.clone()));
+            }
+        }
+        (p, t) = (pe, te);
+    }
+    cross
 }
 
 fn wide(v: &[u32]) -> Vec<u64> {
@@ -1511,6 +1573,41 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A full build reads the pairs across the cut planes off its rows as it lays them out,
+    /// tagged (crosslinked, under `exclude_while_bonded` with breakage) ones among them: the
+    /// pairs of their definition, and those `find_cross` reads off the list after.
+    #[test]
+    fn build_finds_the_pairs_across_the_planes_with_their_tags() {
+        use crate::network::topology::CrosslinkBond;
+        let net = network(40.0, 5.0, 6, 30.0, 11);
+        let near: Vec<(u32, u32)> = crate::neighbours::pairs_within_brute(&net.x0, 3.0)
+            .into_iter()
+            .filter(|&(i, j)| net.fibre[i as usize] != net.fibre[j as usize])
+            .collect();
+        // Every second pair within the cut-off crosslinked (crossover numbers are not read).
+        let links: Vec<CrosslinkBond> = near
+            .iter()
+            .step_by(2)
+            .map(|&(i, j)| CrosslinkBond { i, j, crossover: 0 })
+            .collect();
+        let topo = Topology::assemble(&net, Vec::new(), links, Vec::new(), Vec::new());
+        let law = LjLaw::new(1.0, 1.0, 1.1, 1.0, 3.0, 1.0, false);
+        let mut v = Vdw::new(law, 0.7, BondedPairs::ExcludeWhileBonded, &net.x0);
+        v.rebuild(&net.x0, &net.fibre, &topo, true);
+        let built = v.cross.clone();
+        assert_eq!(built, cross_by_sort(&v));
+        for (plane, c) in built.iter().enumerate() {
+            let tagged = c.iter().filter(|e| e.2 != UNTAGGED).count();
+            assert!(
+                tagged > 10 && c.len() > tagged,
+                "plane {plane}: {tagged} of {}",
+                c.len()
+            );
+        }
+        v.find_cross();
+        assert_eq!(v.cross, built);
     }
 
     /// The vdW forces, found [`BLOCK`] pairs at a time, have the bits of each row's pairs
