@@ -25,6 +25,14 @@
 #   planebuf the vdW cut force's buffer of pair forces one per plane, so that both planes,
 #            run side by side, find their pair forces in parallel (now the one that finds
 #            the single buffer taken sums serially); the same bits
+#   near     the vdW kernel sums near rows: each row's partners within cutoff + 2 m when
+#            the near rows were all decided (m, the move a node may make, the skin over
+#            PERINET_PROBE_NEAR_MOVE, default 8), decided again at every full build and
+#            whenever more than one node in PERINET_PROBE_NEAR_LOOSE (default 16) is loose
+#            (moved more than m since: its near row is then its whole row, and it joins
+#            its partners'); rows whose entries a row search changed are decided anew
+#            within cutoff + 4 m. The same bits (a pair beyond the cut-off adds a zero);
+#            summary.json gains near_builds
 # (scripts/probe-kernels.sh times the vdW kernel's patches after the tear.)
 #
 # First KERNEL_ROUNDS (default 3) rounds of `perinet bench SCENE` on 1 thread and on THREADS
