@@ -46,8 +46,9 @@ perinet = { path = "$PWD" }
 nalgebra = "0.33"
 rayon = "1.10"
 
+# The engine's own release profile (Cargo.toml), so that the probe times the build users run.
 [profile.release]
-codegen-units = 4
+codegen-units = 1
 
 [workspace]
 TOML
