@@ -22,15 +22,7 @@ THREADS=${THREADS:-2}
 . scripts/probes/engine.sh
 WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-halflist
 mkdir -p "$WORK"
-CHECKPOINT=${PERINET_PROBE_CHECKPOINT:-}
-if [ -z "$CHECKPOINT" ]; then
-  cargo build --release -q --bin perinet
-  rm -rf "$WORK/run"
-  echo "the default run at HEAD's engine into $WORK/run, for its last checkpoint"
-  ./target/release/perinet run --out "$WORK/run" --quiet --threads "$THREADS" >/dev/null
-  CHECKPOINT=$WORK/run/checkpoint.bin
-fi
-CHECKPOINT=$(realpath "$CHECKPOINT")
+probe_checkpoint
 probe_worktree "$WORK/tree"
 cp scripts/probes/halflist.rs "$WORK/tree/tests/probe_halflist.rs"
 (cd "$WORK/tree" && CARGO_TARGET_DIR="$WORK/target" cargo test --release -q \

@@ -48,15 +48,7 @@ WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-kernels
 mkdir -p "$WORK"
 rm -rf "$WORK/out" && mkdir -p "$WORK/out"
 
-CHECKPOINT=${PERINET_PROBE_CHECKPOINT:-}
-if [ -z "$CHECKPOINT" ]; then
-  cargo build --release -q --bin perinet
-  rm -rf "$WORK/run"
-  echo "the default run at HEAD's engine into $WORK/run, for its last checkpoint"
-  ./target/release/perinet run --out "$WORK/run" --quiet --threads "$THREADS" >/dev/null
-  CHECKPOINT=$WORK/run/checkpoint.bin
-fi
-CHECKPOINT=$(realpath "$CHECKPOINT")
+probe_checkpoint
 
 engines=(head "$@")
 for who in "${engines[@]}"; do

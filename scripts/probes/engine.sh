@@ -10,6 +10,9 @@
 #   probe_worktree DIR [NAME]
 #                       # HEAD in the worktree DIR (a previous one removed first), with
 #                       # scripts/probes/NAME.patch applied when NAME is given
+#   probe_checkpoint    # CHECKPOINT: PERINET_PROBE_CHECKPOINT's file, or else the last
+#                       # checkpoint (at 80 ns) of the default run on THREADS threads at
+#                       # HEAD's engine, run into WORK/run
 probe_worktree() {
   if [ -d "$1" ]; then
     git worktree remove --force "$1"
@@ -33,4 +36,15 @@ probe_engine() {
 }
 probe_done() {
   git worktree remove --force "$WORK/tree"
+}
+probe_checkpoint() {
+  CHECKPOINT=${PERINET_PROBE_CHECKPOINT:-}
+  if [ -z "$CHECKPOINT" ]; then
+    cargo build --release -q --bin perinet
+    rm -rf "$WORK/run"
+    echo "the default run at HEAD's engine into $WORK/run, for its last checkpoint"
+    ./target/release/perinet run --out "$WORK/run" --quiet --threads "$THREADS" >/dev/null
+    CHECKPOINT=$WORK/run/checkpoint.bin
+  fi
+  CHECKPOINT=$(realpath "$CHECKPOINT")
 }
