@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""How long could a vdW list built at some step serve, at best? The bound no upkeep scheme
-can beat, against what the engine's upkeep does.
+"""How long could one full build of the vdW list serve, at best, against the engine's upkeep?
+
+That is the bound no upkeep scheme can beat.
 
     target/pyenv/bin/python3 scripts/list-oracle.py OUT [--every 3] [--cutoff 3.0] [--skin 1.0]
 
@@ -83,6 +84,8 @@ def main():
         sys.exit(f"{o.out}/vtk: no frames")
     steps = [int(re.search(r"frame_(\d+)", f).group(1)) for f in files]
     hist = {}
+    if not os.path.isfile(os.path.join(o.out, "history.csv")):
+        sys.exit(f"{o.out}/history.csv: not found (is it a perinet run's folder?)")
     with open(os.path.join(o.out, "history.csv")) as fh:
         for row in csv.DictReader(fh):
             hist[int(row["step"])] = row
