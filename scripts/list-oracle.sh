@@ -2,11 +2,11 @@
 # How long could one full build of the vdW list serve, at best, in the default run, before,
 # during and after the tear? Runs the built-in S2 scene at HEAD's engine with VTK frames in
 # windows (every STRIDE steps, default 2, for SPAN steps, default 180, from each of the
-# times in WINDOWS, default "10 32 45 60 75 88" ns) into OUT (default
-# target/list-oracle/run; the last window must end by 90 ns), then scripts/list-oracle.py on it: per window, the oracle
-# interval (until a pair within the cut-off was not listed at the build) and a plain Verlet
-# list's, against the engine's full builds and row searches there. The default run's physics
-# and step (the frames change what is written, not the run).
+# times in WINDOWS, default "10 32 45 60 75 88" ns; the last must end by 90 ns) into OUT
+# (default target/list-oracle/run), then scripts/list-oracle.py on it: per window, the
+# oracle interval (until a pair within the cut-off was not listed at the build) and a plain
+# Verlet list's, against the engine's full builds and row searches there. The default run's
+# physics and step (the frames change what is written, not the run).
 #
 #   scripts/list-oracle.sh
 #   WINDOWS="60 75" OUT=/tmp/oracle scripts/list-oracle.sh

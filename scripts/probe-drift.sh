@@ -24,7 +24,7 @@ probe_checkpoint
 probe_worktree "$WORK/tree"
 cp scripts/probes/drift.rs "$WORK/tree/tests/probe_drift.rs"
 (cd "$WORK/tree" && CARGO_TARGET_DIR="$WORK/target" cargo test --release -q \
-  --test probe_drift --no-run 2>/dev/null)
+  --test probe_drift --no-run)
 echo "probe drift (HEAD $(git rev-parse --short HEAD)); positions of $CHECKPOINT"
 for ((k = 1; k <= RUNS; k++)); do
   load_start

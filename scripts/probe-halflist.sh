@@ -26,7 +26,7 @@ probe_checkpoint
 probe_worktree "$WORK/tree"
 cp scripts/probes/halflist.rs "$WORK/tree/tests/probe_halflist.rs"
 (cd "$WORK/tree" && CARGO_TARGET_DIR="$WORK/target" cargo test --release -q \
-  --test probe_halflist --no-run 2>/dev/null)
+  --test probe_halflist --no-run)
 echo "probe halflist (HEAD $(git rev-parse --short HEAD)); positions of $CHECKPOINT"
 for ((k = 1; k <= ROUNDS; k++)); do
   for threads in 1 "$THREADS"; do

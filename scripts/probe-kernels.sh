@@ -60,7 +60,7 @@ for who in "${engines[@]}"; do
   fi
   cp scripts/probes/kernels.rs "$tree/tests/probe_kernels.rs"
   (cd "$tree" && CARGO_TARGET_DIR="$WORK/target-$who" cargo test --release -q \
-    --test probe_kernels --no-run 2>/dev/null)
+    --test probe_kernels --no-run)
 done
 
 echo "probe-kernels (HEAD $(git rev-parse --short HEAD)): ${engines[*]}; positions of $CHECKPOINT"

@@ -39,7 +39,7 @@ tree=$WORK/tree
 probe_worktree "$tree"
 cp scripts/probes/order.rs "$tree/tests/probe_order.rs"
 (cd "$tree" && CARGO_TARGET_DIR="$WORK/target" cargo test --release -q --test probe_order \
-  --no-run 2>/dev/null)
+  --no-run)
 
 echo "probe-order (HEAD $(git rev-parse --short HEAD)): $SCENE with every pair listed"
 : >"$WORK/lines.txt"
