@@ -21,17 +21,13 @@ ROUNDS=${ROUNDS:-60}
 WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-drift
 mkdir -p "$WORK"
 probe_checkpoint
-probe_worktree "$WORK/tree"
-cp scripts/probes/drift.rs "$WORK/tree/tests/probe_drift.rs"
-(cd "$WORK/tree" && CARGO_TARGET_DIR="$WORK/target" cargo test --release -q \
-  --test probe_drift --no-run)
+probe_test_tree drift
 echo "probe drift (HEAD $(git rev-parse --short HEAD)); positions of $CHECKPOINT"
 for ((k = 1; k <= RUNS; k++)); do
   load_start
   started=$(date +%T)
-  line=$(cd "$WORK/tree" && THREADS=$THREADS ROUNDS=$ROUNDS PERINET_PROBE_CHECKPOINT=$CHECKPOINT \
-    CARGO_TARGET_DIR="$WORK/target" cargo test --release -q --test probe_drift \
-    -- --ignored --nocapture 2>&1 | grep "^probe-drift:")
+  line=$(probe_test drift THREADS="$THREADS" ROUNDS="$ROUNDS" PERINET_PROBE_CHECKPOINT="$CHECKPOINT" |
+    grep "^probe-drift:")
   echo "run $k, $started, load $LOAD, stolen $(stolen) %: ${line#probe-drift: }"
 done
 git worktree remove --force "$WORK/tree"

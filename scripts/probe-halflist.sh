@@ -23,17 +23,12 @@ THREADS=${THREADS:-2}
 WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-halflist
 mkdir -p "$WORK"
 probe_checkpoint
-probe_worktree "$WORK/tree"
-cp scripts/probes/halflist.rs "$WORK/tree/tests/probe_halflist.rs"
-(cd "$WORK/tree" && CARGO_TARGET_DIR="$WORK/target" cargo test --release -q \
-  --test probe_halflist --no-run)
+probe_test_tree halflist
 echo "probe halflist (HEAD $(git rev-parse --short HEAD)); positions of $CHECKPOINT"
 for ((k = 1; k <= ROUNDS; k++)); do
   for threads in 1 "$THREADS"; do
     load_start
-    out=$(cd "$WORK/tree" && THREADS=$threads PERINET_PROBE_CHECKPOINT=$CHECKPOINT \
-      CARGO_TARGET_DIR="$WORK/target" cargo test --release -q --test probe_halflist \
-      -- --ignored --nocapture 2>&1)
+    out=$(probe_test halflist THREADS="$threads" PERINET_PROBE_CHECKPOINT="$CHECKPOINT")
     echo "$out" | grep "^probe-halflist check:" | sed "s/^/round $k, /"
     line=$(echo "$out" | grep "^probe-halflist:")
     echo "round $k, load $LOAD, stolen $(stolen) %: ${line#probe-halflist: }"

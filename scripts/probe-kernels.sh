@@ -58,7 +58,7 @@ for who in "${engines[@]}"; do
   else
     probe_worktree "$tree" "$who"
   fi
-  cp scripts/probes/kernels.rs "$tree/tests/probe_kernels.rs"
+  probe_copy_test "$tree" kernels
   (cd "$tree" && CARGO_TARGET_DIR="$WORK/target-$who" cargo test --release -q \
     --test probe_kernels --no-run)
 done

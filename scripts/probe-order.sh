@@ -35,20 +35,15 @@ fi
 WORK=$(realpath -m "${CARGO_TARGET_DIR:-target}")/probe-order
 mkdir -p "$WORK"
 sed '/^\[effects\.vdw\]/a bonded_pairs = "include"' "$SCENE" >"$WORK/scene.toml"
-tree=$WORK/tree
-probe_worktree "$tree"
-cp scripts/probes/order.rs "$tree/tests/probe_order.rs"
-(cd "$tree" && CARGO_TARGET_DIR="$WORK/target" cargo test --release -q --test probe_order \
-  --no-run)
+probe_test_tree order
 
 echo "probe-order (HEAD $(git rev-parse --short HEAD)): $SCENE with every pair listed"
 : >"$WORK/lines.txt"
 for ((k = 1; k <= ROUNDS; k++)); do
   for t in 1 "$THREADS"; do
     load_start
-    out=$(cd "$tree" && THREADS=$t PERINET_PROBE_SCENE="$WORK/scene.toml" \
-      CARGO_TARGET_DIR="$WORK/target" cargo test --release -q --test probe_order -- \
-      --ignored --nocapture 2>&1 | grep "^probe-order:")
+    out=$(probe_test order THREADS="$t" PERINET_PROBE_SCENE="$WORK/scene.toml" |
+      grep "^probe-order:")
     echo "round $k, $t thread(s): load $LOAD at the start, stolen $(stolen) %"
     while read -r l; do echo "  ${l#probe-order: }"; done <<<"$out"
     echo "$out" >>"$WORK/lines.txt"
@@ -72,4 +67,4 @@ for t in sorted({t for t, _ in rows}):
         pairs = ", ".join(sorted({str(r[0]) for r in rs}))
         print(f"  {name:<9} {pairs:>9} {k:9.3f} {k / k0:6.3f} {b:9.2f} {b / b0:6.3f}")
 PY
-git worktree remove --force "$tree"
+git worktree remove --force "$WORK/tree"

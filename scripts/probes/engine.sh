@@ -10,6 +10,13 @@
 #   probe_worktree DIR [NAME]
 #                       # HEAD in the worktree DIR (a previous one removed first), with
 #                       # scripts/probes/NAME.patch applied when NAME is given
+#   probe_test_tree NAME
+#                       # HEAD in the worktree WORK/tree with scripts/probes/NAME.rs as its
+#                       # test tests/probe_NAME.rs (and the helper module beside it), built
+#                       # into WORK/target
+#   probe_test NAME [VAR=VALUE...]
+#                       # runs that test (ignored unless asked for) with the variables set,
+#                       # printing its output
 #   probe_checkpoint    # CHECKPOINT: PERINET_PROBE_CHECKPOINT's file, or else the last
 #                       # checkpoint (at 80 ns) of the default run on THREADS threads at
 #                       # HEAD's engine, run into WORK/run
@@ -36,6 +43,25 @@ probe_engine() {
 }
 probe_done() {
   git worktree remove --force "$WORK/tree"
+}
+probe_test_tree() {
+  probe_worktree "$WORK/tree"
+  probe_copy_test "$WORK/tree" "$1"
+  (cd "$WORK/tree" && CARGO_TARGET_DIR="$WORK/target" cargo test --release -q \
+    --test "probe_$1" --no-run)
+}
+# (probe_copy_test DIR NAME: scripts/probes/NAME.rs into DIR/tests/probe_NAME.rs, with the
+# probes' shared module scripts/probes/at_checkpoint.rs as DIR/tests/at_checkpoint/mod.rs)
+probe_copy_test() {
+  cp "scripts/probes/$2.rs" "$1/tests/probe_$2.rs"
+  mkdir -p "$1/tests/at_checkpoint"
+  cp scripts/probes/at_checkpoint.rs "$1/tests/at_checkpoint/mod.rs"
+}
+probe_test() {
+  local name=$1
+  shift
+  (cd "$WORK/tree" && env "$@" CARGO_TARGET_DIR="$WORK/target" cargo test --release -q \
+    --test "probe_$name" -- --ignored --nocapture 2>&1)
 }
 probe_checkpoint() {
   CHECKPOINT=${PERINET_PROBE_CHECKPOINT:-}

@@ -1,10 +1,11 @@
 //! A probe, not part of the engine (scripts/probe-halflist.sh copies it into a worktree's
-//! tests/): would a half list pay for the vdW kernel? At the positions of a checkpoint
-//! (PERINET_PROBE_CHECKPOINT) the built-in S2 scene's list is built in full, and its pairs
-//! (each once, i < j) are laid out as a half list: node i's partners j > i, increasing. Two
-//! kernels over it, each in parallel with a deterministic reduction (the same sums for any
-//! number of threads), against the engine's own `add_forces` (the full list: every pair
-//! under both nodes, so twice the evaluations and no reduction):
+//! tests/, with scripts/probes/at_checkpoint.rs): would a half list pay for the vdW kernel?
+//! At the positions of a checkpoint (PERINET_PROBE_CHECKPOINT) the built-in S2 scene's list
+//! is built in full, and its pairs (each once, i < j) are laid out as a half list: node i's
+//! partners j > i, increasing. Two kernels over it, each in parallel with a deterministic
+//! reduction (the same sums for any number of threads), against the engine's own
+//! `add_forces` (the full list: every pair under both nodes, so twice the evaluations and
+//! no reduction):
 //!   gather   each node sums its own pairs' forces (the law BLOCK pairs at a time, as the
 //!            engine does) and writes each pair's force to the pair's slot, in row order;
 //!            then each node takes off the slots of the pairs it is the partner in,
@@ -21,6 +22,8 @@ use nalgebra::Vector3;
 use perinet::effects::vdw::Vdw;
 use rayon::prelude::*;
 use std::time::Instant;
+
+mod at_checkpoint;
 
 const BLOCK: usize = 8;
 
@@ -150,28 +153,16 @@ fn median(mut v: Vec<f64>) -> f64 {
 #[test]
 #[ignore = "a probe: prints timings"]
 fn probe_halflist() {
-    let scene = perinet::scene::LoadedScene::default_scene();
-    let mut sim = perinet::integrate::Simulation::from_scene(&scene).expect("the built-in scene");
-    let path = std::env::var("PERINET_PROBE_CHECKPOINT").expect("PERINET_PROBE_CHECKPOINT");
-    let c = perinet::io::checkpoint::read(std::path::Path::new(&path)).expect("a checkpoint");
-    let x: Vec<Vector3<f64>> = c.x.iter().map(|p| Vector3::from(*p)).collect();
-    let threads: usize = std::env::var("THREADS").map_or(1, |t| t.parse().expect("THREADS"));
-    let n = x.len();
-    let volume = sim.model.volume.clone();
-    assert!(
-        volume.iter().all(|&v| v == volume[0]),
-        "the probe takes one volume for every node"
-    );
-    let vv = volume[0] * volume[0];
-    let mut effects = std::mem::take(&mut sim.model.effects);
-    let ctx = sim.model.ctx();
-    let e = effects
-        .iter_mut()
-        .find(|e| e.name() == "vdw")
-        .expect("a vdW effect");
-    perinet::integrate::with_threads(threads, || {
-        assert!(e.rebuild_now(&x, &ctx), "a full build");
-        let v = (e.as_ref() as &dyn std::any::Any)
+    at_checkpoint::with_vdw(1, |x, ctx, e, threads| {
+        let n = x.len();
+        let volume = ctx.volume;
+        assert!(
+            volume.iter().all(|&v| v == volume[0]),
+            "the probe takes one volume for every node"
+        );
+        let vv = volume[0] * volume[0];
+        assert!(e.rebuild_now(x, ctx), "a full build");
+        let v = (&*e as &dyn std::any::Any)
             .downcast_ref::<Vdw>()
             .expect("the vdW effect");
         let (law, pairs, entries) = (v.law, v.pairs(), v.list_len());
@@ -184,13 +175,13 @@ fn probe_halflist() {
         for _ in 0..7 {
             let t = Instant::now();
             for _ in 0..50 {
-                e.add_forces(&x, &ctx, &mut engine);
+                e.add_forces(x, ctx, &mut engine);
             }
             t_engine.push(t.elapsed().as_secs_f64() / 50.0 * 1e3);
             for (scatter, times) in [(false, &mut t_gather), (true, &mut t_scatter)] {
                 let t = Instant::now();
                 for _ in 0..50 {
-                    forward(&law, vv, &x, &h, &mut fwd, &mut slot, scatter);
+                    forward(&law, vv, x, &h, &mut fwd, &mut slot, scatter);
                     reduce(&h, &fwd, &slot, &mut out, scatter);
                 }
                 times.push(t.elapsed().as_secs_f64() / 50.0 * 1e3);
@@ -209,7 +200,7 @@ fn probe_halflist() {
         let largest = engine.iter().map(|f| f.norm()).fold(0.0, f64::max);
         for scatter in [false, true] {
             out.fill(Vector3::zeros());
-            forward(&law, vv, &x, &h, &mut fwd, &mut slot, scatter);
+            forward(&law, vv, x, &h, &mut fwd, &mut slot, scatter);
             reduce(&h, &fwd, &slot, &mut out, scatter);
             let worst = engine
                 .iter()
@@ -230,6 +221,5 @@ fn probe_halflist() {
             g_ms / e_ms,
             s_ms / e_ms
         );
-    })
-    .expect("a pool");
+    });
 }
