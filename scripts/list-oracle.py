@@ -79,6 +79,8 @@ def main():
     ap.add_argument("--cutoff", type=float, default=3.0)
     ap.add_argument("--skin", type=float, default=1.0)
     o = ap.parse_args()
+    if not (o.every >= 1 and o.cutoff > 0 and o.skin >= 0):
+        sys.exit(f"--every must be >= 1, --cutoff > 0, --skin >= 0 (got {o.every}, {o.cutoff}, {o.skin})")
     files = sorted(glob.glob(os.path.join(o.out, "vtk", "frame_*.vtp")))
     if not files:
         sys.exit(f"{o.out}/vtk: no frames")

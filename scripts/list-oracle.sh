@@ -18,6 +18,10 @@ cd "$(dirname "$0")/.."
 WINDOWS=${WINDOWS:-10 32 45 60 75 88}
 STRIDE=${STRIDE:-2}
 SPAN=${SPAN:-180}
+if ! [[ $STRIDE =~ ^[1-9][0-9]*$ && $SPAN =~ ^[0-9]+$ ]] || ((SPAN < 11 * STRIDE)); then
+  echo "list-oracle.sh: STRIDE must be a whole number >= 1 and SPAN one >= 11 STRIDE (a window needs more than 10 frames); got STRIDE=$STRIDE, SPAN=$SPAN" >&2
+  exit 2
+fi
 OUT=$(realpath -m "${OUT:-${CARGO_TARGET_DIR:-target}/list-oracle/run}")
 . scripts/load.sh
 cargo build --release -q --bin perinet
@@ -25,9 +29,11 @@ PY=target/pyenv/bin/python3
 if ! "$PY" -c "import numpy" 2>/dev/null; then
   PY=/usr/bin/python3
 fi
-rm -rf "$OUT"
-mkdir -p "$OUT"
 dt=$(./target/release/perinet check scenes/s2_biaxial_vdw.toml | sed -n 's/ *"dt_ns": \([0-9.e-]*\),/\1/p')
+if [ -z "$dt" ]; then
+  echo "list-oracle.sh: no dt_ns in \`perinet check scenes/s2_biaxial_vdw.toml\`" >&2
+  exit 1
+fi
 times=$(awk -v dt="$dt" -v stride="$STRIDE" -v span="$SPAN" -v w="$WINDOWS" 'BEGIN {
   n = split(w, t, " "); sep = ""
   for (i = 1; i <= n; i++) {
@@ -35,6 +41,8 @@ times=$(awk -v dt="$dt" -v stride="$STRIDE" -v span="$SPAN" -v w="$WINDOWS" 'BEG
     for (k = 0; k <= span; k += stride) { printf "%s%.9f", sep, (k0 + k + 0.25) * dt; sep = ", " }
   }
 }')
+rm -rf "$OUT"
+mkdir -p "$OUT"
 # (The whole run: its duration sets the step, so the frames' times fall on steps as planned.)
 sed -e "s/^vtk_times = .*/vtk_times = [$times]/" scenes/s2_biaxial_vdw.toml >"$OUT.toml"
 load_start
